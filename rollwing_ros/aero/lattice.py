@@ -1,0 +1,225 @@
+"""Vortex-lattice geometry of the rolling wing and of the 2-D airfoil (paper Fig. 1, text before Eq. 7).
+
+All lengths are non-dimensional by the chord c. The wing is the *right* wing: it spans
+y = root .. root + span from the roll (fuselage) axis; the left wing enters only through images.
+Each strip has ``km`` wing elements and ``n_wake`` wake elements of equal streamwise length
+dx = 1/km; a vortex sits at the quarter point of each element and, on the wing, a collocation
+point at its three-quarter point.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+Images = Literal["antisymmetric", "symmetric", "none"]
+HingeRule = Literal["overlap", "collocation"]
+FloatArray = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class ControlSurface:
+    """A full-depth hinged control surface.
+
+    Attributes:
+        chord_fraction: surface chord as a fraction of the wing chord c (0 < E < 1).
+        span_start: inboard end, as a fraction of the wing span l measured from the root.
+        span_end: outboard end, likewise.
+    """
+
+    chord_fraction: float
+    span_start: float = 0.0
+    span_end: float = 1.0
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.chord_fraction) and 0.0 < self.chord_fraction < 1.0):
+            raise ValueError(
+                f"control-surface chord fraction must lie in (0, 1): hinge outside the chord "
+                f"(got {self.chord_fraction})"
+            )
+        if not (0.0 <= self.span_start < self.span_end <= 1.0):
+            raise ValueError(
+                f"control-surface span must satisfy 0 <= start < end <= 1 "
+                f"(got {self.span_start}, {self.span_end})"
+            )
+
+
+@dataclass(frozen=True)
+class Lattice:
+    """Element layout of one wing (or airfoil) and its wake.
+
+    Use :meth:`wing` or :meth:`airfoil` to build one; the arrays are derived in ``__post_init__``.
+
+    Attributes:
+        km: chordwise wing elements per strip.
+        kn: spanwise strips (1 for the airfoil).
+        n_wake: wake elements per strip (kmm - km in the paper's notation).
+        relaxation: fraction of its strength the last wake element keeps per step.
+        span: wing span l/c (ignored in 2-D).
+        root: distance r_f/c of the wing root from the roll axis.
+        two_d: use the 2-D point-vortex kernel instead of horseshoes.
+        images: mirror images about the roll axis ("antisymmetric" for rolling, Eq. under 9).
+        te: trailing-edge control surface, or None.
+        le: leading-edge control surface, or None.
+        hinge_rule: how an element cut by a hinge line is treated, see :meth:`surface_weights`.
+    """
+
+    km: int
+    kn: int
+    n_wake: int
+    relaxation: float
+    span: float
+    root: float
+    two_d: bool
+    images: Images
+    te: ControlSurface | None
+    le: ControlSurface | None
+    hinge_rule: HingeRule = "overlap"
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.km, int | np.integer) and self.km >= 1):
+            raise ValueError(f"km (chordwise elements) must be an integer >= 1 (got {self.km})")
+        if not (isinstance(self.kn, int | np.integer) and self.kn >= 1):
+            raise ValueError(f"kn (spanwise strips) must be an integer >= 1 (got {self.kn})")
+        if not (isinstance(self.n_wake, int | np.integer) and self.n_wake >= 1):
+            raise ValueError(f"n_wake must be an integer >= 1 (got {self.n_wake})")
+        if not (np.isfinite(self.relaxation) and 0.0 <= self.relaxation < 1.0):
+            raise ValueError(f"relaxation factor must lie in [0, 1) (got {self.relaxation})")
+        if not self.two_d and not (np.isfinite(self.span) and self.span > 0.0):
+            raise ValueError(f"span must be positive and finite (got {self.span})")
+        if not (np.isfinite(self.root) and self.root >= 0.0):
+            raise ValueError(f"root offset must be >= 0 and finite (got {self.root})")
+        if self.images not in ("antisymmetric", "symmetric", "none"):
+            raise ValueError(f"images must be antisymmetric, symmetric or none (got {self.images})")
+        if self.hinge_rule not in ("overlap", "collocation"):
+            raise ValueError(f"hinge_rule must be overlap or collocation (got {self.hinge_rule})")
+        if self.two_d and self.kn != 1:
+            raise ValueError("a 2-D airfoil lattice has exactly one strip (kn = 1)")
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def wing(
+        cls,
+        *,
+        span: float,
+        root: float,
+        km: int = 40,
+        kn: int = 10,
+        n_wake: int = 80,
+        relaxation: float = 0.992,
+        images: Images = "antisymmetric",
+        te: ControlSurface | None = None,
+        le: ControlSurface | None = None,
+        hinge_rule: HingeRule = "overlap",
+    ) -> Lattice:
+        """The right wing of span ``span`` (l/c) whose root is ``root`` (r_f/c) from the roll axis."""
+        return cls(km, kn, n_wake, relaxation, span, root, False, images, te, le, hinge_rule)
+
+    @classmethod
+    def airfoil(
+        cls,
+        *,
+        km: int = 40,
+        n_wake: int = 160,
+        relaxation: float = 0.992,
+        te: ControlSurface | None = None,
+        le: ControlSurface | None = None,
+        hinge_rule: HingeRule = "overlap",
+    ) -> Lattice:
+        """A 2-D thin airfoil (the validation case of Table 1)."""
+        return cls(km, 1, n_wake, relaxation, 1.0, 0.0, True, "none", te, le, hinge_rule)
+
+    # ------------------------------------------------------------------ derived geometry
+    @property
+    def kmm(self) -> int:
+        """Elements per strip on wing and wake together (the paper's k_mm)."""
+        return self.km + self.n_wake
+
+    @property
+    def dx(self) -> float:
+        """Streamwise element length dx/c; the time step is dt = dx/U, i.e. d(tau) = dx."""
+        return 1.0 / self.km
+
+    @property
+    def dy(self) -> float:
+        """Strip width, Delta y-bar = (l/c)/kn (Eq. 21)."""
+        return self.span / self.kn
+
+    @property
+    def n_wing(self) -> int:
+        """Wing unknowns (bound vortices)."""
+        return self.km * self.kn
+
+    @property
+    def n_unknowns(self) -> int:
+        """All aerodynamic unknowns, wing and wake (1200 for the paper's 3-D case)."""
+        return self.kmm * self.kn
+
+    @property
+    def x_vortex(self) -> FloatArray:
+        """Streamwise vortex positions of all kmm elements of a strip (quarter points)."""
+        return (np.arange(self.kmm) + 0.25) * self.dx
+
+    @property
+    def x_colloc(self) -> FloatArray:
+        """Collocation points of the km wing elements (three-quarter points)."""
+        return (np.arange(self.km) + 0.75) * self.dx
+
+    @property
+    def y_edges(self) -> FloatArray:
+        """Strip edges measured from the roll axis (kn + 1 values)."""
+        return self.root + np.linspace(0.0, self.span, self.kn + 1)
+
+    @property
+    def y_mid(self) -> FloatArray:
+        """Strip centres measured from the roll axis: the spanwise collocation stations."""
+        e = self.y_edges
+        return 0.5 * (e[:-1] + e[1:])
+
+    @property
+    def span_station(self) -> FloatArray:
+        """Strip centres as a fraction of the span from the root (the paper's y in Figs. 5-6)."""
+        return (self.y_mid - self.root) / self.span
+
+    def surface_weights(self, surface: ControlSurface | None, leading: bool) -> FloatArray:
+        """Share of each wing element's downwash that a unit surface rotation sets, shape (kn, km).
+
+        A hinge line rarely falls on an element edge (17 % of c with km = 40 is 6.8 elements).
+        Rule "overlap": the element cut by the hinge takes the fraction of its length that lies on
+        the surface, so the integrated slope (and so the surface's trailing-edge displacement) is
+        exact at any km. Rule "collocation": an element belongs to the surface when its
+        collocation point does. :meth:`effective_chord` reports what each rule amounts to.
+        Spanwise, a strip takes the fraction of its width inside the surface's extent.
+        """
+        w = np.zeros((self.kn, self.km))
+        if surface is None:
+            return w
+        lo, hi = (0.0, surface.chord_fraction) if leading else (1.0 - surface.chord_fraction, 1.0)
+        edges = np.arange(self.km + 1) * self.dx
+        if self.hinge_rule == "overlap":
+            overlap = np.clip(np.minimum(edges[1:], hi) - np.maximum(edges[:-1], lo), 0.0, None)
+            chordwise = overlap / self.dx
+        else:
+            xc = self.x_colloc
+            chordwise = ((xc >= lo) & (xc <= hi)).astype(float)
+        if self.two_d:
+            spanwise = np.ones(1)
+        else:
+            s = np.linspace(0.0, 1.0, self.kn + 1)
+            spanwise = np.clip(
+                np.minimum(s[1:], surface.span_end) - np.maximum(s[:-1], surface.span_start),
+                0.0,
+                None,
+            ) * self.kn
+        w[:] = spanwise[:, None] * chordwise[None, :]
+        return w
+
+    def effective_chord(self, surface: ControlSurface | None, leading: bool) -> float:
+        """Chord fraction the discrete surface acts over (sum of chordwise weights times dx)."""
+        if surface is None:
+            return 0.0
+        w = self.surface_weights(surface, leading)
+        return float(w.max(axis=0).sum() * self.dx)

@@ -1,0 +1,176 @@
+"""Reproduce the paper's numbers and figures from the physics core.
+
+Usage: ``python -m rollwing_ros.reproduce --out DIR`` writes DIR/reproduction.json,
+DIR/REPRODUCTION.md and the PNG figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rollwing_ros.validation import aero_cases, figures
+from rollwing_ros.validation.aero_notes import NOTES as AERO_NOTES
+from rollwing_ros.validation.report import deviations, entry_table
+
+
+def _jsonable(obj: Any) -> Any:
+    if isinstance(obj, dict):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, list | tuple):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return _jsonable(obj.tolist())
+    if isinstance(obj, np.floating | np.integer | np.bool_):
+        return obj.item()
+    return obj
+
+
+def run_aero(out: Path, log: Any) -> tuple[dict[str, Any], list[str]]:
+    """Table 1, Figs. 3-6, convergence and the independent checks."""
+    res: dict[str, Any] = {}
+    figs: list[str] = []
+    log("Table 1 and Figs. 3-4 (2-D airfoil)")
+    res["table1"], f34 = aero_cases.table1()
+    figs += [figures.fig3(f34, out), figures.fig4(f34, out)]
+    log("Figs. 5-6 (3-D wing)")
+    res["wing3d"], f56 = aero_cases.wing3d()
+    figs += figures.fig5(f56, out) + figures.fig6(f56, out)
+    log("convergence study")
+    res["convergence"] = aero_cases.convergence()
+    res["convergence"]["airfoil"] = aero_cases.airfoil_convergence()
+    res["evidence"] = {
+        "helmbold": aero_cases.helmbold_check(),
+        "image_variants": aero_cases.image_variants(),
+    }
+    return res, figs
+
+
+def aero_markdown(res: dict[str, Any]) -> list[str]:
+    """The aerodynamic sections of REPRODUCTION.md."""
+    t1 = res["table1"]
+    conv2d = res["convergence"]["airfoil"]
+    md = ["## Table 1: 2-D thin airfoil (km = 40, 160 wake elements, relaxation 0.992)", ""]
+    md += entry_table(res, "table1")
+    md += [
+        "",
+        "Exact theory: 2 pi and Glauert's flap formulas for 20 % chord surfaces, computed in "
+        "`rollwing_ros/aero/thin_airfoil.py`. Steady values from the direct solve; the time-marched "
+        f"values at tau = 40 agree to {abs(t1['time_marched_at_tau_40']['alpha'] / t1['CL_alpha']['computed'] - 1):.1e}.",
+        "",
+        f"`CM_ac_eta_te` differs from the paper by {abs(t1['CM_ac_eta_te']['difference']):.4f} "
+        "(the issue asks for 0.01): ours is "
+        f"{abs(t1['CM_ac_eta_te']['computed'] - t1['CM_ac_eta_te']['reference']):.4f} from Glauert's "
+        "exact -0.64 and converges to it with km (below), while the paper's -0.65 lies beyond the "
+        "exact value; a lattice of this kind approaches -0.64 from above, so the printed -0.65 is "
+        "most likely a rounding or reading of its Fig. 4 rather than a value of this model.",
+        "",
+        "| km | CL_alpha | CL_eta_te | CL_eta_le | CM_ac_eta_te | CM_ac_eta_le |",
+        "|---|---|---|---|---|---|",
+    ]
+    md += [
+        f"| {r['km']} | {r['CL_alpha']:.4f} | {r['CL_eta_te']:.4f} | {r['CL_eta_le']:.4f} | "
+        f"{r['CM_ac_eta_te']:.4f} | {r['CM_ac_eta_le']:.4f} |" for r in conv2d
+    ]
+    md += ["", "![Fig. 3](fig3_airfoil_step_lift.png) ![Fig. 4](fig4_airfoil_pressure.png)", ""]
+    w = res["wing3d"]
+    md += [
+        "## Figs. 5-6: 3-D wing (km = 40, kn = 10, 80 wake elements, antisymmetric images)", "",
+    ]
+    md += entry_table(res, "wing3d")
+    md += [
+        "",
+        f"Time-marched steady state against the direct steady solve (relative): "
+        + ", ".join(f"{k} {v:.1e}" for k, v in w["steady_march_vs_direct"].items()) + ".",
+        "Midspan is the strip centred at y = 0.55 of the span, the first that carries the surfaces "
+        "(surfaces on the outer half; kn = 10 puts no strip centre at 0.5).",
+        "",
+        "![Fig. 5a](fig5a_wing_step_lift.png) ![Fig. 5b](fig5b_wing_midspan_pressure.png)",
+        "![Fig. 6a](fig6a_wing_local_lift.png) ![Fig. 6b](fig6b_wing_local_moment.png)",
+        "",
+        "## Convergence of the 3-D coefficients",
+        "",
+        "| km | kn | CL_alpha | CL_eta_te | CL_eta_le |",
+        "|---|---|---|---|---|",
+    ]
+    c = res["convergence"]
+    md += [
+        f"| {r['km']} | {r['kn']} | {r['alpha']:.4f} | {r['eta_te']:.4f} | {r['eta_le']:.5f} |"
+        for r in c["refinement"]
+    ]
+    ex = c["extrapolated"]
+    md += [
+        "| extrapolated | | "
+        + " | ".join(f"{ex[k]['extrapolated']:.4f} (p = {ex[k]['order']:.2f})" for k in ("alpha", "eta_te", "eta_le"))
+        + " |",
+        "",
+        "Richardson extrapolation from the three finest lattices (refinement ratio 2, observed order p). "
+        "Separately at kn = 10, km 10 -> 80 changes CL_alpha by "
+        f"{100 * abs(c['km_at_kn10'][-1]['alpha'] / c['km_at_kn10'][0]['alpha'] - 1):.2f} %; at km = 40, "
+        f"kn 5 -> 40 changes it by {100 * abs(c['kn_at_km40'][-1]['alpha'] / c['kn_at_km40'][0]['alpha'] - 1):.1f} %: "
+        "the spanwise resolution dominates.",
+        "",
+        c["note"],
+        "",
+        "| wake elements | relaxation | CL_alpha at tau = 1 | at tau = 5 | time to steady |",
+        "|---|---|---|---|---|",
+    ]
+    md += [
+        f"| {r['n_wake']} | {r['relaxation']} | {r['CL_alpha_tau1']:.4f} | {r['CL_alpha_tau5']:.4f} | "
+        f"{r['time_to_steady']:.2f} |" for r in c["wake"] + c["relaxation"]
+    ]
+    ev = res["evidence"]
+    md += [
+        "",
+        "## Independent checks",
+        "",
+        f"- Complete rectangular wing, aspect ratio {ev['helmbold']['aspect_ratio']:g}: "
+        f"C_L,alpha = {ev['helmbold']['vortex_lattice']:.4f}, Helmbold {ev['helmbold']['helmbold']:.4f} "
+        f"({100 * ev['helmbold']['deviation']:+.1f} %).",
+        "- Steady C_L of the 3-D wing for each image choice and root offset:",
+        "",
+        "| variant | CL_alpha | CL_eta_te | CL_eta_le |",
+        "|---|---|---|---|",
+    ]
+    md += [
+        f"| {k} | {v['alpha']:.4f} | {v['eta_te']:.4f} | {v['eta_le']:.5f} |"
+        for k, v in ev["image_variants"].items()
+    ]
+    return md
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command-line entry point."""
+    ap = argparse.ArgumentParser(prog="python -m rollwing_ros.reproduce", description=__doc__)
+    ap.add_argument("--out", type=Path, default=Path("reproduction"), help="output directory")
+    args = ap.parse_args(argv)
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+
+    def log(msg: str) -> None:
+        print(f"[{time.perf_counter() - t0:6.1f} s] {msg}", flush=True)
+
+    results, figs = run_aero(out, log)
+    notes = dict(AERO_NOTES)
+    md = ["# Reproduction of Tang, Li & Dowell", "",
+          "Generated by `python -m rollwing_ros.reproduce`; every number is computed by this run. "
+          "Deviation = (computed - paper)/|paper|.", ""]
+    md += aero_markdown(results)
+    md += ["", "## Deviations over 5 % and their most likely causes", ""]
+    md += deviations(results, notes)
+    results["figures"] = figs
+    (out / "reproduction.json").write_text(json.dumps(_jsonable(results), indent=2) + "\n")
+    (out / "REPRODUCTION.md").write_text("\n".join(md) + "\n")
+    log(f"wrote {out / 'reproduction.json'}, {out / 'REPRODUCTION.md'} and {len(figs)} figures")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Reproduction of the paper's printed numbers and figures from the physics core (no ROS)."""
