@@ -18,10 +18,16 @@ def segment_velocity(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return k * cross
 
 
-def biot_savart_horseshoe(p: np.ndarray, xv: float, ya: float, yb: float, far: float = 1e7) -> float:
+def biot_savart_horseshoe(
+    p: np.ndarray, xv: float, ya: float, yb: float, far: float = 1e7
+) -> float:
     """Downwash (-w_z) of legs from x = far to (xv, ya), bound to (xv, yb), back out to x = far."""
-    pts = [np.array([far, ya, 0.0]), np.array([xv, ya, 0.0]), np.array([xv, yb, 0.0]),
-           np.array([far, yb, 0.0])]
+    pts = [
+        np.array([far, ya, 0.0]),
+        np.array([xv, ya, 0.0]),
+        np.array([xv, yb, 0.0]),
+        np.array([far, yb, 0.0]),
+    ]
     v = sum(segment_velocity(p, pts[i], pts[i + 1]) for i in range(3))
     return -float(v[2])
 
@@ -51,5 +57,7 @@ def test_bound_segment_tends_to_2d_point_vortex_for_infinite_span() -> None:
 
 def test_antisymmetric_image_is_difference() -> None:
     k = horseshoe_with_image(0.4, 0.3, 0.0, 0.2, 0.4, "antisymmetric")
-    direct = horseshoe_downwash(0.4, 0.3, 0.0, 0.2, 0.4) - horseshoe_downwash(0.4, 0.3, 0.0, -0.4, -0.2)
+    direct = horseshoe_downwash(0.4, 0.3, 0.0, 0.2, 0.4) - horseshoe_downwash(
+        0.4, 0.3, 0.0, -0.4, -0.2
+    )
     assert float(k) == pytest.approx(float(direct), rel=1e-14)

@@ -14,7 +14,14 @@ from rollwing_ros import reproduce
 def test_reproduce_writes_json_markdown_and_figures(tmp_path: Path) -> None:
     assert reproduce.main(["--out", str(tmp_path)]) == 0
     data = json.loads((tmp_path / "reproduction.json").read_text())
-    for key in ("CL_alpha", "CL_eta_te", "CL_eta_le", "CM_ac_alpha", "CM_ac_eta_te", "CM_ac_eta_le"):
+    for key in (
+        "CL_alpha",
+        "CL_eta_te",
+        "CL_eta_le",
+        "CM_ac_alpha",
+        "CM_ac_eta_te",
+        "CM_ac_eta_le",
+    ):
         e = data["table1"][key]
         assert {"computed", "paper", "reference"} <= set(e)
     for key in ("CL_alpha", "CL_eta_te", "CL_eta_le", "time_to_steady", "midspan_peak_eta_le"):

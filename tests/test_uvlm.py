@@ -13,7 +13,9 @@ from rollwing_ros.aero.uvlm import VortexLattice
 
 def total_cl(model: VortexLattice, g_new: np.ndarray, g_old: np.ndarray | None = None) -> float:
     lat = model.lattice
-    return loads.total_lift_coefficient(lat, loads.local_lift_coefficient(lat, loads.pressure(lat, g_new, g_old)))
+    return loads.total_lift_coefficient(
+        lat, loads.local_lift_coefficient(lat, loads.pressure(lat, g_new, g_old))
+    )
 
 
 def test_table1_lift_within_1_percent_of_paper(airfoil_model: VortexLattice) -> None:
@@ -28,7 +30,9 @@ def test_airfoil_lift_slope_is_two_pi_and_flaps_converge_to_glauert() -> None:
     m = VortexLattice.assemble(Lattice.airfoil(km=160, n_wake=1, te=s, le=s))
     assert total_cl(m, m.steady(m.downwash(alpha=1.0))) == pytest.approx(2 * np.pi, rel=1e-9)
     # Lumped vortices converge to thin-airfoil theory as km grows (0.4 % at km = 160).
-    assert total_cl(m, m.steady(m.downwash(eta_te=1.0))) == pytest.approx(ta.te_flap_cl(0.2), rel=0.005)
+    assert total_cl(m, m.steady(m.downwash(eta_te=1.0))) == pytest.approx(
+        ta.te_flap_cl(0.2), rel=0.005
+    )
 
 
 def test_very_long_wing_tends_to_two_pi() -> None:
@@ -111,7 +115,9 @@ def test_load_vectors_match_pressure_integrals(wing_model: VortexLattice) -> Non
     dp = loads.pressure(lat, g_new, g_old)
     d2, d1 = loads.moment_vectors(lat, 0.3)
     arm = lat.x_vortex[: lat.km] - 0.3
-    assert d2 @ g_new + d1 @ g_old == pytest.approx(float((dp * arm).sum() * lat.dx * lat.dy), rel=1e-12)
+    assert d2 @ g_new + d1 @ g_old == pytest.approx(
+        float((dp * arm).sum() * lat.dx * lat.dy), rel=1e-12
+    )
     c2, c1 = loads.roll_vectors(lat)
     roll = float((dp.sum(axis=1) * lat.y_mid).sum() * lat.dx * lat.dy)
     assert c2 @ g_new + c1 @ g_old == pytest.approx(roll, rel=1e-12)

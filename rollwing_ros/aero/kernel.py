@@ -7,10 +7,12 @@ positive angle of attack needs a positive downwash and gives positive lift.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-FloatArray = NDArray[np.float64]
+FloatArray = NDArray[np.floating[Any]]
 
 _FOUR_PI = 4.0 * np.pi
 

@@ -10,14 +10,14 @@ point at its three-quarter point.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
 Images = Literal["antisymmetric", "symmetric", "none"]
 HingeRule = Literal["overlap", "collocation"]
-FloatArray = NDArray[np.float64]
+FloatArray = NDArray[np.floating[Any]]
 
 
 @dataclass(frozen=True)
@@ -209,11 +209,14 @@ class Lattice:
             spanwise = np.ones(1)
         else:
             s = np.linspace(0.0, 1.0, self.kn + 1)
-            spanwise = np.clip(
-                np.minimum(s[1:], surface.span_end) - np.maximum(s[:-1], surface.span_start),
-                0.0,
-                None,
-            ) * self.kn
+            spanwise = (
+                np.clip(
+                    np.minimum(s[1:], surface.span_end) - np.maximum(s[:-1], surface.span_start),
+                    0.0,
+                    None,
+                )
+                * self.kn
+            )
         w[:] = spanwise[:, None] * chordwise[None, :]
         return w
 

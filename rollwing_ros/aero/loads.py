@@ -8,12 +8,14 @@ Loads act at the vortex points (quarter points of the elements).
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 from numpy.typing import NDArray
 
 from rollwing_ros.aero.lattice import Lattice
 
-FloatArray = NDArray[np.float64]
+FloatArray = NDArray[np.floating[Any]]
 
 
 def pressure(lat: Lattice, g_new: FloatArray, g_old: FloatArray | None = None) -> FloatArray:

@@ -14,6 +14,7 @@ stands in for the truncated far wake.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
@@ -22,7 +23,7 @@ from numpy.typing import NDArray
 from rollwing_ros.aero.kernel import horseshoe_with_image, point_vortex_downwash
 from rollwing_ros.aero.lattice import Lattice
 
-FloatArray = NDArray[np.float64]
+FloatArray = NDArray[np.floating[Any]]
 
 #: Columns of the transfer matrix T: w = T @ [alpha, roll_rate, eta_te, eta_le] (Eq. 10).
 INPUTS = ("alpha", "roll_rate", "eta_te", "eta_le")
@@ -60,10 +61,7 @@ def transfer_matrix(lat: Lattice) -> FloatArray:
     eta_le leading edge up: each raises the local incidence, so each gives positive lift.
     """
     t_alpha = np.ones(lat.n_wing)
-    if lat.two_d:
-        t_p = np.zeros(lat.n_wing)
-    else:
-        t_p = np.repeat(lat.y_mid, lat.km)
+    t_p = np.zeros(lat.n_wing) if lat.two_d else np.repeat(lat.y_mid, lat.km)
     t_te = lat.surface_weights(lat.te, leading=False).ravel()
     t_le = lat.surface_weights(lat.le, leading=True).ravel()
     return np.column_stack([t_alpha, -t_p, t_te, t_le])
@@ -192,8 +190,8 @@ class Marcher:
         Row 0 is the state before the step (zero); row k is the state at tau = k dx.
         """
         lat = self.model.lattice
-        g = np.zeros(lat.n_wing)
-        h = np.zeros(lat.kn * lat.n_wake)
+        g: FloatArray = np.zeros(lat.n_wing)
+        h: FloatArray = np.zeros(lat.kn * lat.n_wake)
         out = np.zeros((n_steps + 1, lat.n_wing))
         for k in range(1, n_steps + 1):
             g, h = self.step(g, h, rhs)

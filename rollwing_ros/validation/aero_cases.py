@@ -34,8 +34,15 @@ def wing_lattice(
     outer half span, antisymmetric images (the defaults)."""
     s = ControlSurface(VALIDATION_SURFACE_CHORD, 0.5, 1.0)
     return Lattice.wing(
-        span=1.0, root=1.27 / 10.16, km=km, kn=kn, n_wake=n_wake, relaxation=relaxation,
-        te=s, le=s, **kw,
+        span=1.0,
+        root=1.27 / 10.16,
+        km=km,
+        kn=kn,
+        n_wake=n_wake,
+        relaxation=relaxation,
+        te=s,
+        le=s,
+        **kw,
     )
 
 
@@ -59,7 +66,10 @@ def steady_loads(model: VortexLattice) -> dict[str, SteadyLoads]:
         dp = loads.pressure(lat, g[:, k])
         cl = loads.local_lift_coefficient(lat, dp)
         out[name] = SteadyLoads(
-            dp, cl, loads.local_moment_coefficient(lat, dp, 0.25), loads.total_lift_coefficient(lat, cl)
+            dp,
+            cl,
+            loads.local_moment_coefficient(lat, dp, 0.25),
+            loads.total_lift_coefficient(lat, cl),
         )
     return out
 
@@ -150,7 +160,9 @@ def wing3d() -> tuple[dict[str, Any], dict[str, Any]]:
     tau = np.arange(n_steps + 1) * lat.dx
     t_ss = {k: settling_time(tau, hist[k], st[k].cl_total) for k in STEP_INPUTS}
     res["time_to_steady"] = entry(
-        max(t_ss.values()), paper.WING3D["time_to_steady"], per_input=t_ss,
+        max(t_ss.values()),
+        paper.WING3D["time_to_steady"],
+        per_input=t_ss,
         criterion="lift stays within 1 % of the direct steady solution",
     )
     res["steady_march_vs_direct"] = {
@@ -163,13 +175,15 @@ def wing3d() -> tuple[dict[str, Any], dict[str, Any]]:
     aft = x > 0.1
     le_val, le_x = _peak(st["eta_le"].dp[mid][aft], x[aft], -1.0)
     p_le = paper.WING3D["midspan_peak_eta_le"]
-    res["midspan_peak_eta_le"] = entry(le_val, p_le["value"], x=le_x, paper_x=p_le["x"],
-                                       strip_y=float(lat.span_station[mid]))
+    res["midspan_peak_eta_le"] = entry(
+        le_val, p_le["value"], x=le_x, paper_x=p_le["x"], strip_y=float(lat.span_station[mid])
+    )
     aft = x > 0.5
     te_val, te_x = _peak(st["eta_te"].dp[mid][aft], x[aft], 1.0)
     p_te = paper.WING3D["midspan_peak_eta_te"]
-    res["midspan_peak_eta_te"] = entry(te_val, p_te["value"], x=te_x, paper_x=p_te["x"],
-                                       strip_y=float(lat.span_station[mid]))
+    res["midspan_peak_eta_te"] = entry(
+        te_val, p_te["value"], x=te_x, paper_x=p_te["x"], strip_y=float(lat.span_station[mid])
+    )
     y = lat.span_station
     for kind, attr in (("local_lift_max", "cl_local"), ("local_moment_max", "cm_quarter")):
         res[kind] = {}
@@ -179,10 +193,19 @@ def wing3d() -> tuple[dict[str, Any], dict[str, Any]]:
             val, where = _peak(vals, y, np.sign(target["value"]))
             res[kind][name] = entry(val, target["value"], y=where, paper_y=target["y"])
     res["local_moment_reference_axis"] = "quarter chord, nose up positive, on (1/2) rho U^2 c^2"
-    res["lattice"] = {"km": lat.km, "kn": lat.kn, "n_wake": lat.n_wake,
-                      "unknowns": lat.n_unknowns, "relaxation": lat.relaxation}
+    res["lattice"] = {
+        "km": lat.km,
+        "kn": lat.kn,
+        "n_wake": lat.n_wake,
+        "unknowns": lat.n_unknowns,
+        "relaxation": lat.relaxation,
+    }
     figs = {
-        "tau": tau, "cl": hist, "x": x, "y": y, "mid_y": float(y[mid]),
+        "tau": tau,
+        "cl": hist,
+        "x": x,
+        "y": y,
+        "mid_y": float(y[mid]),
         "dp_mid": {k: v.dp[mid] for k, v in st.items()},
         "cl_local": {k: v.cl_local for k, v in st.items()},
         "cm_local": {k: v.cm_quarter for k, v in st.items()},
@@ -202,22 +225,28 @@ def image_variants() -> dict[str, dict[str, float]]:
 
 def _wing_variant(images: str, root: float) -> VortexLattice:
     s = ControlSurface(VALIDATION_SURFACE_CHORD, 0.5, 1.0)
-    lat = Lattice.wing(span=1.0, root=root, km=40, kn=10, n_wake=80, te=s, le=s,
-                       images=images)  # type: ignore[arg-type]
+    lat = Lattice.wing(span=1.0, root=root, km=40, kn=10, n_wake=80, te=s, le=s, images=images)  # type: ignore[arg-type]
     return VortexLattice.assemble(lat)
 
 
 def helmbold_check(aspect_ratio: float = 2.0) -> dict[str, float]:
     """A second, independent check of the 3-D lattice: a complete rectangular wing (symmetric images,
     no fuselage gap) against Helmbold's low-aspect-ratio formula 2 pi A / (2 + sqrt(A^2 + 4))."""
-    lat = Lattice.wing(span=aspect_ratio / 2.0, root=0.0, km=40, kn=20, n_wake=80,
-                       images="symmetric")
+    lat = Lattice.wing(
+        span=aspect_ratio / 2.0, root=0.0, km=40, kn=20, n_wake=80, images="symmetric"
+    )
     model = VortexLattice.assemble(lat)
     g = model.steady(model.downwash(alpha=1.0))
-    cl = loads.total_lift_coefficient(lat, loads.local_lift_coefficient(lat, loads.pressure(lat, g)))
+    cl = loads.total_lift_coefficient(
+        lat, loads.local_lift_coefficient(lat, loads.pressure(lat, g))
+    )
     helm = 2.0 * np.pi * aspect_ratio / (2.0 + np.sqrt(aspect_ratio**2 + 4.0))
-    return {"aspect_ratio": aspect_ratio, "vortex_lattice": cl, "helmbold": float(helm),
-            "deviation": float((cl - helm) / helm)}
+    return {
+        "aspect_ratio": aspect_ratio,
+        "vortex_lattice": cl,
+        "helmbold": float(helm),
+        "deviation": float((cl - helm) / helm),
+    }
 
 
 # ---------------------------------------------------------------------------------- convergence
@@ -235,8 +264,12 @@ def richardson(values: list[float], ratio: float = 2.0) -> dict[str, float]:
     else:
         p, assumed = 1.0, True
     ext = f3 + (f3 - f2) / (ratio**p - 1.0)
-    return {"extrapolated": float(ext), "order": p, "order_assumed": assumed,
-            "last_change": float(abs(d2) / abs(f3)) if f3 != 0.0 else float(abs(d2))}
+    return {
+        "extrapolated": float(ext),
+        "order": p,
+        "order_assumed": assumed,
+        "last_change": float(abs(d2) / abs(f3)) if f3 != 0.0 else float(abs(d2)),
+    }
 
 
 def _steady_cl(km: int, kn: int) -> dict[str, float]:
@@ -251,9 +284,7 @@ def convergence() -> dict[str, Any]:
     path = [(10, 5), (20, 10), (40, 20), (80, 40)]
     rows = [{"km": km, "kn": kn, **_steady_cl(km, kn)} for km, kn in path]
     out["refinement"] = rows
-    out["extrapolated"] = {
-        name: richardson([r[name] for r in rows]) for name in STEP_INPUTS
-    }
+    out["extrapolated"] = {name: richardson([r[name] for r in rows]) for name in STEP_INPUTS}
     out["km_at_kn10"] = [{"km": km, **_steady_cl(km, 10)} for km in (10, 20, 40, 80)]
     out["kn_at_km40"] = [{"kn": kn, **_steady_cl(40, kn)} for kn in (5, 10, 20, 40)]
     out["wake"] = [_transient(n_wake=n, relaxation=0.992) for n in (40, 80, 160, 320)]
@@ -277,9 +308,13 @@ def _transient(n_wake: int, relaxation: float) -> dict[str, float]:
         cl[k] = loads.total_lift_coefficient(lat, loads.local_lift_coefficient(lat, dp))
     steady = steady_loads(model)["alpha"].cl_total
     tau = np.arange(n_steps + 1) * lat.dx
-    return {"n_wake": n_wake, "relaxation": relaxation,
-            "CL_alpha_tau1": float(cl[lat.km]), "CL_alpha_tau5": float(cl[5 * lat.km]),
-            "time_to_steady": settling_time(tau, cl, steady)}
+    return {
+        "n_wake": n_wake,
+        "relaxation": relaxation,
+        "CL_alpha_tau1": float(cl[lat.km]),
+        "CL_alpha_tau5": float(cl[5 * lat.km]),
+        "time_to_steady": settling_time(tau, cl, steady),
+    }
 
 
 def airfoil_convergence() -> list[dict[str, float]]:
@@ -287,6 +322,11 @@ def airfoil_convergence() -> list[dict[str, float]]:
     rows = []
     for km in (20, 40, 80, 160):
         st = steady_loads(VortexLattice.assemble(airfoil_lattice(km=km, n_wake=1)))
-        rows.append({"km": km, **{f"CL_{k}": v.cl_total for k, v in st.items()},
-                     **{f"CM_ac_{k}": float(v.cm_quarter[0]) for k, v in st.items()}})
+        rows.append(
+            {
+                "km": km,
+                **{f"CL_{k}": v.cl_total for k, v in st.items()},
+                **{f"CM_ac_{k}": float(v.cm_quarter[0]) for k, v in st.items()},
+            }
+        )
     return rows

@@ -5,7 +5,9 @@ from __future__ import annotations
 from typing import Any
 
 
-def entry(computed: float, paper: float | None, reference: float | None = None, **extra: Any) -> dict:
+def entry(
+    computed: float, paper: float | None, reference: float | None = None, **extra: Any
+) -> dict:
     """A JSON-ready comparison record.
 
     ``deviation`` is (computed - paper)/|paper| (absent when the paper prints 0 or nothing);

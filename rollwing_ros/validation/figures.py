@@ -8,9 +8,13 @@ from typing import Any
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+import matplotlib.pyplot as plt
 
-LABELS = {"alpha": r"$\alpha$ = 1 rad", "eta_te": r"$\eta_{te}$ = 1 rad", "eta_le": r"$\eta_{le}$ = 1 rad"}
+LABELS = {
+    "alpha": r"$\alpha$ = 1 rad",
+    "eta_te": r"$\eta_{te}$ = 1 rad",
+    "eta_le": r"$\eta_{le}$ = 1 rad",
+}
 STYLES = {"alpha": "-", "eta_te": "--", "eta_le": "-."}
 
 
@@ -84,7 +88,12 @@ def fig6(data: dict[str, Any], out: Path) -> list[str]:
     names = []
     for key, ylabel, fname, title in (
         ("cl_local", r"$C_{l,local}$", "fig6a_wing_local_lift.png", "Fig. 6a: local lift"),
-        ("cm_local", r"$C_{m,local}$ about c/4", "fig6b_wing_local_moment.png", "Fig. 6b: local moment"),
+        (
+            "cm_local",
+            r"$C_{m,local}$ about c/4",
+            "fig6b_wing_local_moment.png",
+            "Fig. 6b: local moment",
+        ),
     ):
         fig, ax = plt.subplots(figsize=(6.4, 4.2))
         for k, v in data[key].items():

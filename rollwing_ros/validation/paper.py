@@ -6,6 +6,8 @@ used by the physics, only compared with it.
 
 from __future__ import annotations
 
+from typing import Any
+
 #: Table 1, "present method" column (2-D thin airfoil, km = 40, 160 wake elements).
 TABLE1 = {
     "CM_ac_alpha": -0.0037,
@@ -27,7 +29,7 @@ TABLE1_REFERENCE = {
 }
 
 #: 3-D numerical study, text with Figs. 5 and 6 (right wing, antisymmetric images).
-WING3D = {
+WING3D: dict[str, Any] = {
     "CL_alpha": 1.97,
     "CL_eta_te": 0.73,
     "CL_eta_le": 0.021,

@@ -29,7 +29,10 @@ def _fmt(v: Any) -> str:
 
 def entry_table(results: dict[str, Any], prefix: str) -> list[str]:
     """A Markdown table of the entries under ``prefix``."""
-    lines = ["| quantity | paper | computed | deviation | exact theory | where |", "|---|---|---|---|---|---|"]
+    lines = [
+        "| quantity | paper | computed | deviation | exact theory | where |",
+        "|---|---|---|---|---|---|",
+    ]
     for path, e in iter_entries(results.get(prefix, {}), prefix):
         dev = e.get("deviation")
         dev_s = f"{100 * dev:+.1f} %" if dev is not None else f"{_fmt(e['difference'])} (abs)"
@@ -41,7 +44,9 @@ def entry_table(results: dict[str, Any], prefix: str) -> list[str]:
     return lines
 
 
-def deviations(results: dict[str, Any], notes: dict[str, Callable[[dict[str, Any]], str]]) -> list[str]:
+def deviations(
+    results: dict[str, Any], notes: dict[str, Callable[[dict[str, Any]], str]]
+) -> list[str]:
     """The deviation table: every entry over EXPLAIN_ABOVE, with its most likely cause."""
     lines = [
         "| quantity | paper | computed | deviation | most likely cause (evidence) |",
