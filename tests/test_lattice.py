@@ -49,7 +49,9 @@ def test_hinge_between_element_edges_is_explicit() -> None:
     # LE: collocation points up to 0.16875 -> 7 elements too.
     assert colloc.effective_chord(s, leading=True) == pytest.approx(0.175, abs=1e-12)
     w = overlap.surface_weights(s, leading=False)[0]
-    assert w[33] == pytest.approx(0.8) and w[32] == 0.0 and w[34] == 1.0
+    assert w[33] == pytest.approx(0.8)
+    assert w[32] == 0.0
+    assert w[34] == pytest.approx(1.0)
 
 
 def test_spanwise_extent_weights_partial_strips() -> None:
