@@ -1,0 +1,23 @@
+# The numerical study of Tang, Li & Dowell ("Numerical Results for Effectiveness of Control
+# Surfaces", Figs. 7-9): the wing of Figs. 5-6 with a flexible root.
+name: numerical_study
+geometry:
+  chord: {value: 10.16, unit: cm}
+  span: {value: 10.16, unit: cm}
+  fuselage_radius: {value: 1.27, unit: cm}
+surfaces:
+  # 20 % chord surfaces on the outer half of the span.
+  trailing_edge: {chord_fraction: 0.2, span_start: 0.5, span_end: 1.0}
+  leading_edge: {chord_fraction: 0.2, span_start: 0.5, span_end: 1.0}
+structure:
+  elastic_axis: 0.3
+  torsional_stiffness: {value: 0.131, unit: kgf*m/rad}
+  spring_locked: false
+friction:
+  moment: {value: 0.0, unit: kgf*m}
+air:
+  density: {value: 1.225, unit: kg/m^3}
+controls:
+  eta_te: {value: 1.0, unit: deg}
+  gearing_ratio: 0.0
+lattice: {km: 40, kn: 10, n_wake: 80, relaxation: 0.992, hinge_rule: overlap}
