@@ -15,9 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from rollwing_ros.validation import aero_cases, figures
+from rollwing_ros.validation import aero_cases, figures, paper, rolling_cases
 from rollwing_ros.validation.aero_notes import NOTES as AERO_NOTES
 from rollwing_ros.validation.report import deviations, entry_table
+from rollwing_ros.validation.rolling_notes import NOTES as ROLLING_NOTES
 
 
 def _jsonable(obj: Any) -> Any:
@@ -152,6 +153,75 @@ def aero_markdown(res: dict[str, Any]) -> list[str]:
     return md
 
 
+def run_rolling(out: Path, log: Any) -> tuple[dict[str, Any], list[str]]:
+    """Figs. 7-9 (numerical study), Figs. 10-17 (experiment) and the ROM convergence."""
+    res: dict[str, Any] = {}
+    log("Figs. 7-9 (rolling study)")
+    res["rolling"], f79 = rolling_cases.rolling_study()
+    figs = figures.rolling_figs(f79, out)
+    log("Figs. 10-17 (theory vs experiment) with convergence")
+    res["experiment"], f1017 = rolling_cases.experiment()
+    figs += figures.experiment_figs(f1017, paper.EXPERIMENT, out)
+    log("reduced-order model convergence")
+    res["rom"] = rolling_cases.rom_convergence()
+    return res, figs
+
+
+def rolling_markdown(res: dict[str, Any]) -> list[str]:
+    """The rolling sections of REPRODUCTION.md."""
+    ro = res["rolling"]
+    md = ["## Figs. 7-9: rolling study (x_e = 0.3, K_alpha = 0.131 kgf m/rad, M_d = 0)", ""]
+    md += entry_table(res, "rolling")
+    md += [
+        "",
+        f"Torsional divergence: lambda = {ro['divergence_lambda']['stuck']:.2f} with the wing held, "
+        f"{ro['divergence_lambda']['rolling']:.1f} rolling freely. The rigid wing's p l/U per radian "
+        f"of eta_te is {ro['rigid_helix_per_rad']:.4f}.",
+        "",
+        "![Fig. 7](fig7_rolling_effectiveness.png) ![Fig. 8](fig8_twist.png) ![Fig. 9](fig9_p_tilde.png)",
+        "",
+        "## Figs. 10-17: theory against the experiment (17 % surfaces, x_e = c/4, K_alpha = 0.032 kgf m/rad, eta_te = 5 deg)",
+        "",
+    ]
+    md += entry_table(res, "experiment")
+    ex = res["experiment"]
+    md += [
+        "",
+        "Friction band: the speeds around reversal between which the aerodynamic moment at rest "
+        "is within the paper's M_d (the wing is held still). `converged.*`: Richardson "
+        "extrapolation over lattices "
+        + ", ".join(f"{r['km']}x{r['kn']}" for r in ex["convergence"])
+        + ".",
+        f"Rigid rig, r = 0, no friction: p l/U per radian of eta_te = {ex['rigid_helix_per_rad']['computed']:.4f} "
+        f"(twin lattice), {ex['rigid_helix_per_rad']['converged']:.4f} extrapolated. The rigid roll rate "
+        "changes sign "
+        + ", ".join(f"{ex[k]['rigid_sign_changes']} times (r = {k})" for k in ("-1", "0", "1"))
+        + ": the rigid rig has no reversal.",
+        "Stop speeds on the falling branch (paper: 5.4, 5.2, 19.1 m/s) come from the wing's roll "
+        "inertia, which the paper's model (and this one) leaves out; the twin adds it.",
+        "",
+        "![Fig. 10](fig10_roll_rate_r0_flexible.png) ![Fig. 11](fig11_roll_rate_r0_rigid.png)",
+        "![Fig. 12](fig12_roll_rate_r1_flexible.png) ![Fig. 13](fig13_roll_rate_r1_rigid.png)",
+        "![Fig. 14](fig14_roll_rate_r-1_flexible.png) ![Fig. 15](fig15_roll_rate_r-1_rigid.png)",
+        "![Fig. 16](fig16_summary_flexible.png) ![Fig. 17](fig17_summary_rigid.png)",
+        "",
+        "## Reduced-order model (Eq. 17) against the full order",
+        "",
+        f"Experimental rig, r = 0, U = {res['rom']['airspeed']} m/s, zero-inertia equations from rest; "
+        f"{res['rom']['unknowns']} unknowns, {res['rom']['nonzero_modes']} non-zero eigenvalues.",
+        "",
+        "| R_a | transient error (tau >= 1) | steady error, with friction | 1 - abs(z) of first dropped mode |",
+        "|---|---|---|---|",
+    ]
+    md += [
+        f"| {r['R_a']} | {100 * r['transient_error']:.3f} % | {r['steady_error_with_friction']:.1e} | "
+        f"{r['least_damping_dropped']:.3f} |"
+        for r in res["rom"]["rows"]
+    ]
+    md += ["", "The static correction makes the steady state exact for every R_a."]
+    return md
+
+
 def main(argv: list[str] | None = None) -> int:
     """Command-line entry point."""
     ap = argparse.ArgumentParser(prog="python -m rollwing_ros.reproduce", description=__doc__)
@@ -165,7 +235,10 @@ def main(argv: list[str] | None = None) -> int:
         print(f"[{time.perf_counter() - t0:6.1f} s] {msg}", flush=True)
 
     results, figs = run_aero(out, log)
-    notes = dict(AERO_NOTES)
+    rolling, rfigs = run_rolling(out, log)
+    results.update(rolling)
+    figs += rfigs
+    notes = {**AERO_NOTES, **ROLLING_NOTES}
     md = [
         "# Reproduction of Tang, Li & Dowell",
         "",
@@ -174,6 +247,7 @@ def main(argv: list[str] | None = None) -> int:
         "",
     ]
     md += aero_markdown(results)
+    md += ["", *rolling_markdown(results)]
     md += ["", "## Deviations over 5 % and their most likely causes", ""]
     md += deviations(results, notes)
     results["figures"] = figs

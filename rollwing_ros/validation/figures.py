@@ -105,3 +105,87 @@ def fig6(data: dict[str, Any], out: Path) -> list[str]:
         ax.grid(alpha=0.3)
         names.append(_save(fig, out, fname))
     return names
+
+
+def rolling_figs(data: dict[str, Any], out: Path) -> list[str]:
+    """Figs. 7-9: RE, twist per eta_te and P_tilde against lambda for each r."""
+    names = []
+    lam = data["lam"]
+    for key, ylabel, fname, title in (
+        ("RE", "RE", "fig7_rolling_effectiveness.png", "Fig. 7: rolling effectiveness"),
+        ("twist", r"$\alpha / \eta_{te}$", "fig8_twist.png", "Fig. 8: elastic twist"),
+        (
+            "P_tilde",
+            r"$\tilde P$ (per rad of $\eta_{te}$)",
+            "fig9_p_tilde.png",
+            r"Fig. 9: normalised roll rate $\tilde P$",
+        ),
+    ):
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        for r, v in data[key].items():
+            if key == "P_tilde" and r not in ("3", "2", "0", "-2"):
+                continue
+            ax.plot(lam, v, label=f"r = {r}")
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_xlabel(r"$\lambda = \rho U^2 c^3 / K_\alpha$")
+        ax.set_ylabel(ylabel)
+        if key == "RE":
+            ax.set_ylim(-1.5, 2.5)
+        ax.set_title(title + " (numerical study, M_d = 0)")
+        ax.legend(ncol=2)
+        ax.grid(alpha=0.3)
+        names.append(_save(fig, out, fname))
+    return names
+
+
+FIG_NUMBERS = {
+    ("0", False): 10,
+    ("0", True): 11,
+    ("1", False): 12,
+    ("1", True): 13,
+    ("-1", False): 14,
+    ("-1", True): 15,
+}
+
+
+def experiment_figs(data: dict[str, Any], printed: dict[str, Any], out: Path) -> list[str]:
+    """Figs. 10-17: steady roll rate against U with and without friction, flexible and rigid."""
+    names = []
+    u = data["U"]
+    for (r, locked), num in FIG_NUMBERS.items():
+        c = data["curves"][r]
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        ax.plot(u, c[(locked, False)], "--", label="theory, no friction")
+        ax.plot(u, c[(locked, True)], "-", label="theory, paper's M_d")
+        p = printed[r]
+        ax.axvline(p["start_speed"], color="g", ls=":", label=f"paper start {p['start_speed']} m/s")
+        if not locked:
+            ax.axvline(
+                p["reversal_speed_no_friction"],
+                color="r",
+                ls=":",
+                label=f"paper reversal {p['reversal_speed_no_friction']} m/s",
+            )
+            ax.axvspan(*p["friction_band"], color="r", alpha=0.1, label="paper friction band")
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_xlabel("U (m/s)")
+        ax.set_ylabel("p (rad/s, paper sign)")
+        kind = "rigid" if locked else "flexible"
+        ax.set_title(f"Fig. {num}: r = {r}, {kind}")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        names.append(_save(fig, out, f"fig{num}_roll_rate_r{r}_{kind}.png"))
+    for locked, num in ((False, 16), (True, 17)):
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        for r in ("-1", "0", "1"):
+            line = ax.plot(u, data["curves"][r][(locked, True)], label=f"r = {r}, friction")[0]
+            ax.plot(u, data["curves"][r][(locked, False)], "--", color=line.get_color(), lw=0.8)
+        ax.axhline(0.0, color="k", lw=0.6)
+        ax.set_xlabel("U (m/s)")
+        ax.set_ylabel("p (rad/s, paper sign)")
+        kind = "rigid" if locked else "flexible"
+        ax.set_title(f"Fig. {num}: summary, {kind} (dashed: no friction)")
+        ax.legend()
+        ax.grid(alpha=0.3)
+        names.append(_save(fig, out, f"fig{num}_summary_{kind}.png"))
+    return names

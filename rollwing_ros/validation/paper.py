@@ -47,3 +47,35 @@ WING3D: dict[str, Any] = {
         "eta_te": {"value": -0.47, "y": 0.75},
     },
 }
+
+#: Fig. 7 text: reversal lambda_R for each gearing ratio r (numerical study, M_d = 0).
+LAMBDA_R = {"3": 1.1, "2": 0.6, "1": 0.4, "0": 0.3, "-1": 0.2, "-2": 0.15}
+
+#: Theory vs experiment (Figs. 10-17 and their text), per r; speeds in m/s.
+EXPERIMENT: dict[str, dict[str, Any]] = {
+    "0": {
+        "start_speed": 10.3,
+        "stop_speed": 5.4,
+        "reversal_speed_no_friction": 23.6,
+        "friction_band": [21.5, 25.0],
+        "experiment_band_rising": [21.6, 24.0],
+        "experiment_band_falling": [21.5, 23.7],
+    },
+    "1": {
+        "start_speed": 7.5,
+        "stop_speed": 5.2,
+        "reversal_speed_no_friction": 26.5,
+        "friction_band": [25.0, 27.0],
+        "experiment_band_rising": [26.5, 27.6],
+    },
+    "-1": {
+        "start_speed": 12.0,
+        "stop_speed": 19.1,
+        "reversal_speed_no_friction": 21.5,
+        "friction_band": [19.0, 23.0],
+        "experiment_band_rising": [17.2, 21.0],
+    },
+}
+
+#: U_d used for the friction calibration of Eqs. 24-25 (r = 0 case).
+CALIBRATION_SPEED = 10.3

@@ -49,16 +49,25 @@ def deviations(
 ) -> list[str]:
     """The deviation table: every entry over EXPLAIN_ABOVE, with its most likely cause."""
     lines = [
-        "| quantity | paper | computed | deviation | most likely cause (evidence) |",
+        "| quantity | paper | computed | deviation | cause |",
         "|---|---|---|---|---|",
     ]
+    causes: dict[str, str] = {}
     for path, e in iter_entries(results):
         dev = e.get("deviation")
         if dev is None or abs(dev) <= EXPLAIN_ABOVE:
             continue
-        cause = next((fn(results) for key, fn in notes.items() if path.startswith(key)), None)
+        fn = next((fn for key, fn in notes.items() if path.startswith(key)), None)
+        if fn is None:
+            label = "**unexplained**"
+        else:
+            text = fn(results)
+            if text not in causes:
+                causes[text] = f"({len(causes) + 1})"
+            label = causes[text]
         lines.append(
-            f"| `{path}` | {_fmt(e['paper'])} | {_fmt(e['computed'])} | {100 * dev:+.1f} % | "
-            f"{cause or '**unexplained**'} |"
+            f"| `{path}` | {_fmt(e['paper'])} | {_fmt(e['computed'])} | {100 * dev:+.1f} % | {label} |"
         )
+    lines += ["", "Most likely causes, with the evidence:", ""]
+    lines += [f"{label} {text}" + "\n" for text, label in causes.items()]
     return lines

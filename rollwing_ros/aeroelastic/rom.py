@@ -1,0 +1,138 @@
+"""Reduced-order aerodynamic model with static correction (Eqs. 17, 18).
+
+The free aerodynamic system A Gamma^{t+1} + B Gamma^t = 0 has eigenvalues z (Gamma^{t+1} = z Gamma^t)
+with right eigenvectors X and left eigenvectors Y, normalised so that Y^T A X = I (then
+Y^T B X = -Z). The circulation is split into its quasi-static part and a modal remainder,
+
+    Gamma = X_Ra gamma + (A + B)^{-1} E theta,     E = [T_alpha, -T_p, T_t, T_l],
+
+where theta = (alpha, p c/U, eta_te, eta_le). Substituting into Eq. 9 and projecting with Y gives
+the first row of Eq. 17,
+
+    gamma^{t+1} = Z_Ra gamma^t + Y_Ra^T B (A + B)^{-1} E (theta^{t+1} - theta^t)
+
+(Y^T [I - A (A+B)^{-1}] = Y^T B (A+B)^{-1}); the moment rows G2 Gamma^{t+1} + G1 Gamma^t follow.
+The paper keeps the surface rotations quasi-static and constant; here they are columns of E like
+alpha and p, which reduces to Eq. 17 when they are constant and stays right when they change.
+Modes are retained from the least damped (largest |z|, i.e. largest Re(ln z)/dt) down; a complex
+pair is always kept whole. Because the static part is exact, the steady state is exact for any R_a.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import scipy.linalg as sla
+from numpy.typing import NDArray
+
+from rollwing_ros.aero import loads
+from rollwing_ros.aero.uvlm import VortexLattice
+from rollwing_ros.aeroelastic.stepping import AffineMoments
+
+FloatArray = NDArray[np.floating[Any]]
+ComplexArray = NDArray[np.complexfloating[Any, Any]]
+
+
+@dataclass(frozen=True)
+class ModalBasis:
+    """Eigen-decomposition of the free aerodynamic system, sorted least damped first.
+
+    Attributes:
+        z: discrete-time eigenvalues. x: right eigenvectors (columns). yt_b: rows Y^T B.
+        static: (A + B)^{-1} E, shape (N, 4). n_wing: wing unknowns (to pad load vectors).
+    """
+
+    z: ComplexArray
+    x: ComplexArray
+    yt_b: ComplexArray
+    static: FloatArray
+    n_wing: int
+
+    @classmethod
+    def compute(cls, model: VortexLattice) -> ModalBasis:
+        """Eigen-decompose -A^{-1} B (a dense eigenproblem of all N unknowns: about 1.5 s at N = 1200)."""
+        a, b, e = model.system_matrices()
+        phi = -np.linalg.solve(a, b)
+        z, vl, vr = sla.eig(phi, left=True, right=True, check_finite=False)
+        order = np.argsort(-np.abs(z), kind="stable")
+        z, vl, vr = z[order], vl[:, order], vr[:, order]
+        # Left eigenvectors w of phi: w^H phi = z w^H. Y^T = w^H A^{-1} / (w^H x) gives Y^T A X = I,
+        # and Y^T B = -(z / (w^H x)) w^H.
+        norm = np.einsum("ij,ij->j", vl.conj(), vr)
+        yt_b = -(z / norm)[:, None] * vl.conj().T
+        static = np.linalg.solve(a + b, e)
+        return cls(z, vr, yt_b, static, model.lattice.n_wing)
+
+    def retained(self, n_modes: int) -> int:
+        """n_modes, raised by one where it would split a complex-conjugate pair."""
+        n = int(min(max(n_modes, 0), self.z.size))
+        splits_pair = (
+            0 < n < self.z.size
+            and abs(self.z[n - 1].imag) > 1e-12
+            and np.isclose(self.z[n], np.conj(self.z[n - 1]), rtol=1e-9, atol=1e-12)
+        )
+        if splits_pair:
+            n += 1
+        return n
+
+
+class ReducedOrderStepper:
+    """The aeroelastic stepper of Eq. 17 with R_a modes (same interface as FullOrderStepper)."""
+
+    def __init__(
+        self,
+        model: VortexLattice,
+        elastic_axis: float,
+        n_modes: int,
+        basis: ModalBasis | None = None,
+    ):
+        self.basis = basis if basis is not None else ModalBasis.compute(model)
+        b = self.basis
+        self.n_modes = b.retained(n_modes)
+        r = self.n_modes
+        lat = model.lattice
+        pad = np.zeros(lat.kn * lat.n_wake)
+        d2, d1 = (np.concatenate([v, pad]) for v in loads.moment_vectors(lat, elastic_axis))
+        c2, c1 = (np.concatenate([v, pad]) for v in loads.roll_vectors(lat))
+        g2 = np.vstack([d2, c2])  # rows acting on Gamma^{t+1}
+        g1 = np.vstack([d1, c1])  # rows acting on Gamma^t
+        x = b.x[:, :r]
+        self.z = b.z[:r]
+        self.w = b.yt_b[:r] @ b.static  # (r, 4): Y^T B (A+B)^{-1} E
+        self.g2x, self.g1x = g2 @ x, g1 @ x  # (2, r)
+        self.g2s, self.g1s = g2 @ b.static, g1 @ b.static  # (2, 4)
+        self.reset()
+
+    def reset(self) -> None:
+        self.gamma = np.zeros(self.n_modes, dtype=complex)
+        self.theta = np.zeros(4)
+        self._base_gamma: ComplexArray | None = None
+        self._eta = (0.0, 0.0)
+
+    def predict(self, eta_te: float, eta_le: float) -> AffineMoments:
+        known = np.array([0.0, 0.0, eta_te, eta_le])
+        gb = self.z * self.gamma + self.w @ (known - self.theta)
+        self._base_gamma, self._eta = gb, (eta_te, eta_le)
+        base = (
+            (self.g2x @ gb).real
+            + self.g2s @ known
+            + (self.g1x @ self.gamma).real
+            + self.g1s @ self.theta
+        )
+        d_alpha = (self.g2x @ self.w[:, 0]).real + self.g2s[:, 0]
+        d_p = (self.g2x @ self.w[:, 1]).real + self.g2s[:, 1]
+        return AffineMoments(base, d_alpha, d_p)
+
+    def commit(self, alpha: float, p_bar: float) -> None:
+        if self._base_gamma is None:
+            raise RuntimeError("commit() needs a predict() first")
+        self.gamma = self._base_gamma + self.w[:, 0] * alpha + self.w[:, 1] * p_bar
+        self.theta = np.array([alpha, p_bar, *self._eta])
+        self._base_gamma = None
+
+    def rescale(self, factor: float) -> None:
+        # Gamma = X gamma + S theta: scaling both parts scales the represented circulation.
+        self.gamma = self.gamma * factor
+        self.theta = self.theta * factor
