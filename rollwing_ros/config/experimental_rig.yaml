@@ -22,3 +22,25 @@ controls:
   eta_te: {value: 5.0, unit: deg}
   gearing_ratio: 0.0                                   # r = eta_le/eta_te
 lattice: {km: 40, kn: 10, n_wake: 80, relaxation: 0.992, hinge_rule: overlap}
+# What the tunnel has that the paper's model does not (rollwing_ros.rig); see the modules' docs.
+twin:
+  aero_model: full            # full (Eq. 16) or rom (Eq. 17)
+  rom_modes: 64
+  front_body_length: {value: 0.15, unit: m}   # rotating front fuselage, for the roll inertia
+  friction:
+    start_speed: {value: 10.3, unit: m/s}     # breakaway calibrated here at r = 0 (Eqs. 24-25)
+    stop_speed: {value: 5.4, unit: m/s}       # sliding friction calibrated here at r = 0
+  torsion_inertia: 0.0        # kg m^2 (0: quasi-static torsion as in the paper)
+  torsion_damping: 0.0        # N m s/rad
+  tunnel: {time_constant: 1.5, max_rate: 1.0, max_speed: {value: 40.0, unit: m/s}}
+  max_deflection: {value: 20.0, unit: deg}
+  r30a:
+    sample_rate: 1000.0       # Hz
+    excitation_voltage: 3.0   # V rms
+    sensitivity: 0.131        # V/V per rad (2.29 mV/V/deg)
+    gain: 20.0
+    adc_bits: 16
+    adc_range: 10.0           # V (bipolar)
+    noise_rms: 0.001          # V at the ADC
+    excitation_noise_rms: 0.001
+    rate_bandwidth: 10.0      # Hz, alpha-beta tracker

@@ -1,0 +1,147 @@
+"""The R30A channel: an AC-excited RVDT angle sensor and the conditioner that derives roll rate.
+
+Sensor. An RVDT's demodulated output, referred to its excitation, is an odd, sine-like function of
+the shaft angle with two nulls 180 deg apart. We use ratio = S g(phi), g = s + s^3/6 with
+s = sin(phi): g is phi to third order (the Taylor series of arcsin), so within +-30 deg it is
+linear to about 0.25 % of full range about the best straight line (0.53 % of reading at 30 deg
+against the tangent), 7 % low at 60 deg, with extremes at +-90 deg and nulls at 0 and 180 deg:
+the behaviour the R30A family's data sheets describe (linear range +-30 deg). The sensitivity
+S (V/V per rad), the excitation (3 V rms) and the conditioner gain are typical values for such a
+sensor and DAQ, not values from the paper; all are parameters.
+
+Signal chain, per sample (sample_rate Hz): output V_out = V_exc S g(phi); the conditioner
+amplifies it by ``gain``, adds white noise (noise_rms, V at the ADC) and digitises it (adc_bits
+over +-adc_range, with saturation); it measures the excitation on a second channel (with
+excitation_noise_rms) and forms the ratiometric value, which rejects excitation drift.
+
+Roll rate. The wing rolls through full turns, where one sine-like channel is ambiguous (phi or
+pi - phi). The conditioner tracks the unwrapped angle with an alpha-beta filter: it predicts
+phi + p T, picks the candidate of the inverse characteristic (either branch, any turn) nearest the
+prediction, and corrects angle and rate with critically damped fading-memory gains
+alpha = 1 - theta^2, beta = (1 - theta)^2, theta = exp(-2 pi f_b T) for a bandwidth f_b. It
+has no steady error on a constant roll rate. Angles are REP 103 (positive right wing down).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+STATUS_OK = 0
+STATUS_OUT_OF_LINEAR_RANGE = 1
+STATUS_SATURATED = 2
+
+
+def characteristic(phi: float) -> float:
+    """g(phi) = s + s^3/6, s = sin(phi): the sensor's normalised output (1 rad slope at 0)."""
+    s = math.sin(phi)
+    return s + s * s * s / 6.0
+
+
+def inverse_characteristic(value: float) -> float:
+    """The angle in [-pi/2, pi/2] with g = value (clipped to g's range +-7/6), by Newton on s."""
+    v = max(-7.0 / 6.0, min(7.0 / 6.0, value))
+    s = max(-1.0, min(1.0, v))
+    for _ in range(8):
+        f = s + s**3 / 6.0 - v
+        s -= f / (1.0 + 0.5 * s * s)
+        s = max(-1.0, min(1.0, s))
+    return math.asin(s)
+
+
+@dataclass(frozen=True)
+class R30AModel:
+    """Parameters of the sensor and its conditioner (SI)."""
+
+    sample_rate: float = 1000.0
+    excitation_voltage: float = 3.0
+    sensitivity: float = 0.131  # V/V per rad: 2.29 mV/V/deg
+    gain: float = 20.0
+    adc_bits: int = 16
+    adc_range: float = 10.0
+    noise_rms: float = 1.0e-3
+    excitation_noise_rms: float = 1.0e-3
+    rate_bandwidth: float = 10.0
+    linear_range: float = math.radians(30.0)
+
+    def __post_init__(self) -> None:
+        for name in ("sample_rate", "excitation_voltage", "sensitivity", "gain", "adc_range",
+                     "rate_bandwidth", "linear_range"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0.0):
+                raise ValueError(f"R30A {name} must be positive and finite (got {v})")
+        for name in ("noise_rms", "excitation_noise_rms"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0.0):
+                raise ValueError(f"R30A {name} must be >= 0 (got {v})")
+        if not (4 <= self.adc_bits <= 32):
+            raise ValueError(f"R30A adc_bits must lie in 4..32 (got {self.adc_bits})")
+
+
+@dataclass(frozen=True)
+class R30ASample:
+    """One sample as the DAQ sees it."""
+
+    stamp: float
+    output_voltage: float
+    excitation_voltage: float
+    adc_code: int
+    angle: float
+    roll_rate: float
+    status: int
+
+
+class R30AChannel:
+    """The sensor, ADC and conditioner, sampled at given instants with a given true angle."""
+
+    def __init__(self, model: R30AModel, seed: int | None = 0):
+        self.model = model
+        self.rng = np.random.default_rng(seed)
+        self.period = 1.0 / model.sample_rate
+        theta = math.exp(-2.0 * math.pi * model.rate_bandwidth * self.period)
+        self.alpha = 1.0 - theta**2
+        self.beta = (1.0 - theta) ** 2
+        half = 2 ** (model.adc_bits - 1)
+        self.code_min, self.code_max = -half, half - 1
+        self.lsb = model.adc_range / half
+        self.reset()
+
+    def reset(self, angle: float = 0.0) -> None:
+        """Start tracking at rest at ``angle`` (rad)."""
+        self.angle = angle
+        self.rate = 0.0
+
+    def sample(self, stamp: float, true_angle: float) -> R30ASample:
+        """Digitise the output for the true angle (REP 103, rad) and update the conditioner."""
+        m = self.model
+        noise = self.rng.standard_normal(2)
+        v_out = m.excitation_voltage * m.sensitivity * characteristic(true_angle)
+        code = round((m.gain * v_out + m.noise_rms * noise[0]) / self.lsb)
+        saturated = code <= self.code_min or code >= self.code_max
+        code = min(max(code, self.code_min), self.code_max)
+        v_meas = code * self.lsb / m.gain
+        exc = m.excitation_voltage + m.excitation_noise_rms * noise[1]
+        predicted = self.angle + self.rate * self.period
+        if not saturated:
+            base = inverse_characteristic(v_meas / (exc * m.sensitivity))
+            best = predicted
+            best_err = math.inf
+            for cand in (base, math.pi - base):
+                k = round((predicted - cand) / (2.0 * math.pi))
+                c = cand + 2.0 * math.pi * k
+                if abs(c - predicted) < best_err:
+                    best, best_err = c, abs(c - predicted)
+            resid = best - predicted
+            self.angle = predicted + self.alpha * resid
+            self.rate += self.beta / self.period * resid
+        else:
+            self.angle = predicted
+        from_null = abs(math.remainder(self.angle, math.pi))
+        status = (
+            STATUS_SATURATED if saturated
+            else STATUS_OUT_OF_LINEAR_RANGE if from_null > m.linear_range
+            else STATUS_OK
+        )
+        return R30ASample(stamp, v_meas, exc, int(code), self.angle, self.rate, status)

@@ -1,0 +1,97 @@
+"""The twin's additions to a rig configuration: the ``twin:`` section of the YAML (units stated)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from rollwing_ros.aeroelastic.config import ConfigError
+from rollwing_ros.aeroelastic.units import to_si
+from rollwing_ros.rig.r30a import R30AModel
+from rollwing_ros.rig.tunnel import TunnelModel
+
+
+@dataclass(frozen=True)
+class FrictionSpec:
+    """Breakaway (static) and sliding (kinetic) friction of the spindle.
+
+    Either moment may be given in N m; otherwise it is calibrated as the paper does (Eqs. 24-25)
+    from a speed at r = 0: breakaway from the start speed U_d on a rising ramp, sliding from the
+    stop speed on a falling ramp (on a slow ramp the wing stops where the aerodynamic moment at
+    rest falls to the sliding friction). Calibration uses the total rolling moment of both wings.
+    """
+
+    breakaway_moment: float | None = None
+    sliding_moment: float | None = None
+    start_speed: float = 10.3
+    stop_speed: float = 5.4
+    calibration_gearing: float = 0.0
+
+
+@dataclass(frozen=True)
+class TwinConfig:
+    """Everything of the twin that the paper's model does not have (SI)."""
+
+    aero_model: str = "full"
+    rom_modes: int = 64
+    roll_inertia: float | None = None
+    front_body_length: float = 0.15
+    friction: FrictionSpec = field(default_factory=FrictionSpec)
+    torsion_inertia: float = 0.0
+    torsion_damping: float = 0.0
+    tunnel: TunnelModel = field(default_factory=TunnelModel)
+    max_deflection: float = math.radians(20.0)
+    min_aero_speed: float = 0.5
+    r30a: R30AModel = field(default_factory=R30AModel)
+
+    def __post_init__(self) -> None:
+        if self.aero_model not in ("full", "rom"):
+            raise ConfigError(f"twin.aero_model must be full or rom (got {self.aero_model!r})")
+        if self.rom_modes < 1:
+            raise ConfigError(f"twin.rom_modes must be >= 1 (got {self.rom_modes})")
+        if self.roll_inertia is not None and not (0.0 < self.roll_inertia < math.inf):
+            raise ConfigError(f"twin.roll_inertia must be positive (got {self.roll_inertia})")
+        if not (0.0 < self.max_deflection <= math.radians(45.0)):
+            raise ConfigError("twin.max_deflection must lie in (0, 45] deg")
+        if self.torsion_inertia < 0.0 or self.torsion_damping < 0.0:
+            raise ConfigError("twin torsion inertia and damping must be >= 0")
+
+
+def twin_from_dict(raw: dict[str, Any] | None) -> TwinConfig:
+    """Parse the ``twin:`` mapping (absent keys take the defaults)."""
+    if raw is None:
+        return TwinConfig()
+    try:
+        fr = raw.get("friction", {})
+        tun = raw.get("tunnel", {})
+        sen = raw.get("r30a", {})
+        default_sensor = R30AModel()
+        return TwinConfig(
+            aero_model=str(raw.get("aero_model", "full")),
+            rom_modes=int(raw.get("rom_modes", 64)),
+            roll_inertia=(to_si(raw["roll_inertia"], ("kg*m^2",)) if "roll_inertia" in raw else None),
+            front_body_length=to_si(raw.get("front_body_length", 0.15), ("m", "cm")),
+            friction=FrictionSpec(
+                breakaway_moment=(to_si(fr["breakaway_moment"], ("N*m", "kgf*m"))
+                                  if "breakaway_moment" in fr else None),
+                sliding_moment=(to_si(fr["sliding_moment"], ("N*m", "kgf*m"))
+                                if "sliding_moment" in fr else None),
+                start_speed=to_si(fr.get("start_speed", 10.3), ("m/s",)),
+                stop_speed=to_si(fr.get("stop_speed", 5.4), ("m/s",)),
+                calibration_gearing=float(fr.get("calibration_gearing", 0.0)),
+            ),
+            torsion_inertia=float(raw.get("torsion_inertia", 0.0)),
+            torsion_damping=float(raw.get("torsion_damping", 0.0)),
+            tunnel=TunnelModel(
+                time_constant=float(tun.get("time_constant", 1.5)),
+                max_rate=float(tun.get("max_rate", 1.0)),
+                max_speed=to_si(tun.get("max_speed", 40.0), ("m/s",)),
+            ),
+            max_deflection=to_si(raw.get("max_deflection", 20.0), ("deg", "rad")),
+            r30a=R30AModel(**{k: type(getattr(default_sensor, k))(v) for k, v in sen.items()}),
+        )
+    except ConfigError:
+        raise
+    except (KeyError, TypeError, ValueError) as err:
+        raise ConfigError(f"twin: {type(err).__name__}: {err}") from err
