@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 
 from rollwing_ros.aero import loads
 from rollwing_ros.aero.uvlm import VortexLattice
+from rollwing_ros.aeroelastic.kernels import as_float_arrays, lti_commit, lti_predict
 from rollwing_ros.aeroelastic.stepping import AffineMoments
 
 FloatArray = NDArray[np.floating[Any]]
@@ -79,7 +80,11 @@ class ModalBasis:
 
 
 class ReducedOrderStepper:
-    """The aeroelastic stepper of Eq. 17 with R_a modes (same interface as FullOrderStepper)."""
+    """The aeroelastic stepper of Eq. 17 with R_a modes (same interface as FullOrderStepper).
+
+    In real form the state is x = [Re gamma; Im gamma; theta] and one step is
+    x' = F x + F_u theta' with moments M_x x + M_u theta' (G2 acting on Gamma^{t+1}, G1 on Gamma^t).
+    """
 
     def __init__(
         self,
@@ -99,40 +104,45 @@ class ReducedOrderStepper:
         g2 = np.vstack([d2, c2])  # rows acting on Gamma^{t+1}
         g1 = np.vstack([d1, c1])  # rows acting on Gamma^t
         x = b.x[:, :r]
-        self.z = b.z[:r]
-        self.w = b.yt_b[:r] @ b.static  # (r, 4): Y^T B (A+B)^{-1} E
-        self.g2x, self.g1x = g2 @ x, g1 @ x  # (2, r)
-        self.g2s, self.g1s = g2 @ b.static, g1 @ b.static  # (2, 4)
+        z = b.z[:r]
+        w = b.yt_b[:r] @ b.static  # (r, 4): Y^T B (A+B)^{-1} E
+        n = 2 * r + 4
+        f = np.zeros((n, n))
+        f[:r, :r], f[:r, r : 2 * r], f[:r, 2 * r :] = np.diag(z.real), -np.diag(z.imag), -w.real
+        f[r : 2 * r, :r], f[r : 2 * r, r : 2 * r], f[r : 2 * r, 2 * r :] = (
+            np.diag(z.imag),
+            np.diag(z.real),
+            -w.imag,
+        )
+        f_u = np.vstack([w.real, w.imag, np.eye(4)])
+        c_new = np.hstack([(g2 @ x).real, -(g2 @ x).imag, g2 @ b.static])
+        c_old = np.hstack([(g1 @ x).real, -(g1 @ x).imag, g1 @ b.static])
+        self._f, self._f_u = as_float_arrays(f, f_u)
+        self._m_x, self._m_u = as_float_arrays(c_new @ f + c_old, c_new @ f_u)
+        mu = self._m_u
+        self._affine = (float(mu[0, 0]), float(mu[0, 1]), float(mu[1, 0]), float(mu[1, 1]))
         self.reset()
 
     def reset(self) -> None:
-        self.gamma = np.zeros(self.n_modes, dtype=complex)
-        self.theta = np.zeros(4)
-        self._base_gamma: ComplexArray | None = None
-        self._eta = (0.0, 0.0)
+        self.x: FloatArray = np.zeros(2 * self.n_modes + 4)
+        self._buf: FloatArray = np.zeros_like(self.x)
+        self._theta: FloatArray = np.zeros(4)
+        self._predicted = False
 
     def predict(self, eta_te: float, eta_le: float) -> AffineMoments:
-        known = np.array([0.0, 0.0, eta_te, eta_le])
-        gb = self.z * self.gamma + self.w @ (known - self.theta)
-        self._base_gamma, self._eta = gb, (eta_te, eta_le)
-        base = (
-            (self.g2x @ gb).real
-            + self.g2s @ known
-            + (self.g1x @ self.gamma).real
-            + self.g1s @ self.theta
-        )
-        d_alpha = (self.g2x @ self.w[:, 0]).real + self.g2s[:, 0]
-        d_p = (self.g2x @ self.w[:, 1]).real + self.g2s[:, 1]
-        return AffineMoments(base, d_alpha, d_p)
+        t0, r0 = lti_predict(self.x, self._m_x, self._m_u, eta_te, eta_le)
+        self._theta[2], self._theta[3] = eta_te, eta_le
+        self._predicted = True
+        ta, tp, ra, rp = self._affine
+        return AffineMoments(t0, ta, tp, r0, ra, rp)
 
     def commit(self, alpha: float, p_bar: float) -> None:
-        if self._base_gamma is None:
+        if not self._predicted:
             raise RuntimeError("commit() needs a predict() first")
-        self.gamma = self._base_gamma + self.w[:, 0] * alpha + self.w[:, 1] * p_bar
-        self.theta = np.array([alpha, p_bar, *self._eta])
-        self._base_gamma = None
+        self._theta[0], self._theta[1] = alpha, p_bar
+        lti_commit(self.x, self._f, self._f_u, self._theta, self._buf)
+        self._predicted = False
 
     def rescale(self, factor: float) -> None:
         # Gamma = X gamma + S theta: scaling both parts scales the represented circulation.
-        self.gamma = self.gamma * factor
-        self.theta = self.theta * factor
+        self.x *= factor

@@ -10,7 +10,7 @@ paper's zero-inertia equations here, the rig's rolling dynamics in the twin) and
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Protocol
+from typing import Any, NamedTuple, Protocol
 
 import numpy as np
 import scipy.linalg as sla
@@ -18,21 +18,20 @@ from numpy.typing import NDArray
 
 from rollwing_ros.aero import loads
 from rollwing_ros.aero.uvlm import VortexLattice, strip_sum_matrix
+from rollwing_ros.aeroelastic.kernels import as_float_arrays, fo_commit, fo_predict
 
 FloatArray = NDArray[np.floating[Any]]
 
 
-@dataclass(frozen=True)
-class AffineMoments:
-    """moments(alpha, p_bar) = base + d_alpha alpha + d_p p_bar; index 0 torsion, 1 roll."""
+class AffineMoments(NamedTuple):
+    """Torsion T = t0 + t_alpha alpha + t_p p_bar and roll R = r0 + r_alpha alpha + r_p p_bar."""
 
-    base: FloatArray
-    d_alpha: FloatArray
-    d_p: FloatArray
-
-    def at(self, alpha: float, p_bar: float) -> FloatArray:
-        """The two moments for given alpha^{t+1}, p_bar^{t+1}."""
-        return self.base + self.d_alpha * alpha + self.d_p * p_bar
+    t0: float
+    t_alpha: float
+    t_p: float
+    r0: float
+    r_alpha: float
+    r_p: float
 
 
 class AeroStepper(Protocol):
@@ -56,8 +55,10 @@ class FullOrderStepper:
 
     The wing circulation enters the equations only through D2.g, D1.g, C2.g, C1.g and the strip
     sums Q_s g (which feed the wake), so those rows R are precomputed as R M^{-1} and
-    R M^{-1} K_wake (see :class:`rollwing_ros.aero.uvlm.Marcher`); a step then costs one
-    (4 + kn) x (kn n_wake) product. The result is identical to stepping the full Eq. 16.
+    R M^{-1} K_wake (see :class:`rollwing_ros.aero.uvlm.Marcher`). The state is
+    s = [h; Q_s g; D1.g; C1.g]; convection u = S h + Q (Q_s g) is an index map, and the new
+    projections are y = P_eta eta - (P_wake G) s + P_alpha alpha + P_p p_bar with G the convection:
+    one (4 + kn) x len(s) product a step. Identical to stepping the full Eq. 16.
     """
 
     def __init__(self, model: VortexLattice, elastic_axis: float):
@@ -69,52 +70,57 @@ class FullOrderStepper:
         rows = np.vstack([d2, c2, d1, c1, strip_sum_matrix(lat)])
         # P = R M^{-1}  <=>  M^T P^T = R^T
         p = sla.lu_solve(marcher.lu, rows.T, trans=1, check_finite=False).T
-        self._p_wake = p @ model.k_wake
-        self._p_input = p @ model.transfer
-        self._first = np.arange(lat.kn) * lat.n_wake
+        nk, kn = lat.kn * lat.n_wake, lat.kn
+        self._nk = nk
+        # Convection as an index map on s: u[i] = s[src[i]] (+ relaxation * s[i] on last elements).
+        idx = np.arange(nk).reshape(kn, lat.n_wake)
+        src = np.empty((kn, lat.n_wake), dtype=np.intp)
+        src[:, 1:] = idx[:, :-1]
+        src[:, 0] = nk + np.arange(kn)
+        self._src = src.ravel()
+        self._last = idx[:, -1].copy()
+        self._first = idx[:, 0].copy()
+        g = np.zeros((nk, nk + kn + 2))
+        g[np.arange(nk), self._src] = 1.0
+        g[self._last, self._last] += lat.relaxation
+        self._p_state = np.ascontiguousarray(-(p @ model.k_wake) @ g)
+        p_in = p @ model.transfer
+        self._p_alpha, self._p_p, self._p_te, self._p_le = as_float_arrays(*p_in.T)
+        self._affine = (float(p_in[0, 0]), float(p_in[0, 1]), float(p_in[1, 0]), float(p_in[1, 1]))
         self.reset()
 
     def reset(self) -> None:
-        lat = self.lattice
-        self.h: FloatArray = np.zeros(lat.kn * lat.n_wake)
-        self.d1g = 0.0
-        self.c1g = 0.0
-        self.strip: FloatArray = np.zeros(lat.kn)
-        self._u: FloatArray | None = None
-        self._y0: FloatArray | None = None
-
-    def _convect(self) -> FloatArray:
-        lat = self.lattice
-        hh = self.h.reshape(lat.kn, lat.n_wake)
-        u = np.empty_like(hh)
-        u[:, 1:] = hh[:, :-1]
-        u[:, 0] = self.strip
-        u[:, -1] += lat.relaxation * hh[:, -1]
-        return u.ravel()
+        self.s: FloatArray = np.zeros(self._nk + self.lattice.kn + 2)
+        self._y0: FloatArray = np.zeros(4 + self.lattice.kn)
+        self._u: FloatArray = np.zeros(self._nk)
+        self._predicted = False
 
     def predict(self, eta_te: float, eta_le: float) -> AffineMoments:
-        u = self._convect()
-        y0 = self._p_input[:, 2] * eta_te + self._p_input[:, 3] * eta_le - self._p_wake @ u
-        self._u, self._y0 = u, y0
-        base = np.array([y0[0] + self.d1g, y0[1] + self.c1g])
-        return AffineMoments(base, self._p_input[:2, 0].copy(), self._p_input[:2, 1].copy())
+        t0, r0 = fo_predict(self.s, self._p_state, self._p_te, self._p_le, eta_te, eta_le, self._y0)
+        self._predicted = True
+        ta, tp, ra, rp = self._affine
+        return AffineMoments(t0, ta, tp, r0, ra, rp)
 
     def commit(self, alpha: float, p_bar: float) -> None:
-        if self._u is None or self._y0 is None:
+        if not self._predicted:
             raise RuntimeError("commit() needs a predict() first")
-        y = self._y0 + self._p_input[:, 0] * alpha + self._p_input[:, 1] * p_bar
-        self.d1g, self.c1g = float(y[2]), float(y[3])
-        self.strip = y[4:].copy()
-        h = self._u
-        h[self._first] -= self.strip
-        self.h = h
-        self._u = self._y0 = None
+        fo_commit(
+            self.s,
+            self._y0,
+            self._p_alpha,
+            self._p_p,
+            alpha,
+            p_bar,
+            self._src,
+            self._last,
+            self._first,
+            self.lattice.relaxation,
+            self._u,
+        )
+        self._predicted = False
 
     def rescale(self, factor: float) -> None:
-        self.h = self.h * factor
-        self.strip = self.strip * factor
-        self.d1g *= factor
-        self.c1g *= factor
+        self.s *= factor
 
 
 @dataclass(frozen=True)
@@ -136,17 +142,19 @@ def solve_zero_inertia(
     sgn(p). First p = 0 is tried; if |R| <= M_d_bar the wing stays stuck (text after Eq. 25),
     otherwise the friction opposes the roll the aerodynamic moment drives.
     """
-    alpha0 = 0.0 if spring_locked else -m.base[0] / (k_bar + m.d_alpha[0])
-    r0 = m.base[1] + m.d_alpha[1] * alpha0
+    alpha0 = 0.0 if spring_locked else -m.t0 / (k_bar + m.t_alpha)
+    r0 = m.r0 + m.r_alpha * alpha0
     if abs(r0) <= friction:
         return PaperStep(alpha0, 0.0, True, r0)
     f = friction * np.sign(r0)
     if spring_locked:
-        p = (f - m.base[1]) / m.d_p[1]
-        return PaperStep(0.0, float(p), False, f)
-    a = np.array([[k_bar + m.d_alpha[0], m.d_p[0]], [m.d_alpha[1], m.d_p[1]]])
-    alpha, p = np.linalg.solve(a, np.array([-m.base[0], f - m.base[1]]))
-    return PaperStep(float(alpha), float(p), False, f)
+        return PaperStep(0.0, (f - m.r0) / m.r_p, False, f)
+    # [[k_bar + t_alpha, t_p], [r_alpha, r_p]] [alpha, p] = [-t0, f - r0], by Cramer's rule.
+    k = k_bar + m.t_alpha
+    det = k * m.r_p - m.t_p * m.r_alpha
+    alpha = (-m.t0 * m.r_p - m.t_p * (f - m.r0)) / det
+    p = (k * (f - m.r0) + m.r_alpha * m.t0) / det
+    return PaperStep(alpha, p, False, f)
 
 
 def march_to_steady(

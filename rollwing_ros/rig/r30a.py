@@ -26,29 +26,73 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numba import njit
+from numpy.typing import NDArray
 
 STATUS_OK = 0
 STATUS_OUT_OF_LINEAR_RANGE = 1
 STATUS_SATURATED = 2
 
 
-def characteristic(phi: float) -> float:
+def characteristic(phi: NDArray[np.floating[Any]] | float) -> Any:
     """g(phi) = s + s^3/6, s = sin(phi): the sensor's normalised output (1 rad slope at 0)."""
-    s = math.sin(phi)
-    return s + s * s * s / 6.0
+    s = np.sin(phi)
+    return s + s**3 / 6.0
 
 
-def inverse_characteristic(value: float) -> float:
-    """The angle in [-pi/2, pi/2] with g = value (clipped to g's range +-7/6), by Newton on s."""
-    v = max(-7.0 / 6.0, min(7.0 / 6.0, value))
-    s = max(-1.0, min(1.0, v))
+def inverse_characteristic(value: NDArray[np.floating[Any]] | float) -> Any:
+    """The angle in [-pi/2, pi/2] with g = value (clipped to g's range +-7/6), Newton on s."""
+    v = np.clip(value, -7.0 / 6.0, 7.0 / 6.0)
+    s = np.clip(v, -1.0, 1.0)
     for _ in range(8):
-        f = s + s**3 / 6.0 - v
-        s -= f / (1.0 + 0.5 * s * s)
-        s = max(-1.0, min(1.0, s))
-    return math.asin(s)
+        s = np.clip(s - (s + s**3 / 6.0 - v) / (1.0 + 0.5 * s * s), -1.0, 1.0)
+    return np.arcsin(s)
+
+
+@njit(cache=True)
+def _track(
+    base: Any,
+    saturated: Any,
+    angle: float,
+    rate: float,
+    period: float,
+    alpha: float,
+    beta: float,
+    linear_range: float,
+    out_angle: Any,
+    out_rate: Any,
+    out_status: Any,
+) -> tuple[float, float]:
+    """Alpha-beta tracking of the unwrapped angle through the two branches of the characteristic."""
+    two_pi = 2.0 * math.pi
+    for i in range(base.shape[0]):
+        predicted = angle + rate * period
+        if saturated[i]:
+            angle = predicted
+        else:
+            best = predicted
+            best_err = 1e300
+            for branch in range(2):
+                cand = base[i] if branch == 0 else math.pi - base[i]
+                c = cand + two_pi * round((predicted - cand) / two_pi)
+                if abs(c - predicted) < best_err:
+                    best, best_err = c, abs(c - predicted)
+            resid = best - predicted
+            angle = predicted + alpha * resid
+            rate += beta / period * resid
+        from_null = abs(angle - math.pi * round(angle / math.pi))
+        out_angle[i] = angle
+        out_rate[i] = rate
+        if saturated[i]:
+            out_status[i] = STATUS_SATURATED
+        elif from_null > linear_range:
+            out_status[i] = STATUS_OUT_OF_LINEAR_RANGE
+        else:
+            out_status[i] = STATUS_OK
+    return angle, rate
 
 
 @dataclass(frozen=True)
@@ -67,8 +111,15 @@ class R30AModel:
     linear_range: float = math.radians(30.0)
 
     def __post_init__(self) -> None:
-        for name in ("sample_rate", "excitation_voltage", "sensitivity", "gain", "adc_range",
-                     "rate_bandwidth", "linear_range"):
+        for name in (
+            "sample_rate",
+            "excitation_voltage",
+            "sensitivity",
+            "gain",
+            "adc_range",
+            "rate_bandwidth",
+            "linear_range",
+        ):
             v = getattr(self, name)
             if not (math.isfinite(v) and v > 0.0):
                 raise ValueError(f"R30A {name} must be positive and finite (got {v})")
@@ -81,20 +132,23 @@ class R30AModel:
 
 
 @dataclass(frozen=True)
-class R30ASample:
-    """One sample as the DAQ sees it."""
+class R30ABatch:
+    """Consecutive samples as the DAQ sees them (arrays of equal length; SI, REP 103)."""
 
-    stamp: float
-    output_voltage: float
-    excitation_voltage: float
-    adc_code: int
-    angle: float
-    roll_rate: float
-    status: int
+    stamp: NDArray[np.floating[Any]]
+    output_voltage: NDArray[np.floating[Any]]
+    excitation_voltage: NDArray[np.floating[Any]]
+    adc_code: NDArray[np.integer[Any]]
+    angle: NDArray[np.floating[Any]]
+    roll_rate: NDArray[np.floating[Any]]
+    status: NDArray[np.integer[Any]]
+
+    def __len__(self) -> int:
+        return int(self.stamp.shape[0])
 
 
 class R30AChannel:
-    """The sensor, ADC and conditioner, sampled at given instants with a given true angle."""
+    """The sensor, ADC and conditioner, sampled at given instants with given true angles."""
 
     def __init__(self, model: R30AModel, seed: int | None = 0):
         self.model = model
@@ -113,35 +167,33 @@ class R30AChannel:
         self.angle = angle
         self.rate = 0.0
 
-    def sample(self, stamp: float, true_angle: float) -> R30ASample:
-        """Digitise the output for the true angle (REP 103, rad) and update the conditioner."""
+    def sample_batch(
+        self, stamps: NDArray[np.floating[Any]], true_angles: NDArray[np.floating[Any]]
+    ) -> R30ABatch:
+        """Digitise the output for the true angles (REP 103, rad) and run the conditioner."""
         m = self.model
-        noise = self.rng.standard_normal(2)
-        v_out = m.excitation_voltage * m.sensitivity * characteristic(true_angle)
-        code = round((m.gain * v_out + m.noise_rms * noise[0]) / self.lsb)
-        saturated = code <= self.code_min or code >= self.code_max
-        code = min(max(code, self.code_min), self.code_max)
+        n = stamps.shape[0]
+        noise = self.rng.standard_normal((2, n))
+        v_out = m.excitation_voltage * m.sensitivity * characteristic(true_angles)
+        code = np.rint((m.gain * v_out + m.noise_rms * noise[0]) / self.lsb)
+        saturated = (code <= self.code_min) | (code >= self.code_max)
+        code = np.clip(code, self.code_min, self.code_max).astype(np.int64)
         v_meas = code * self.lsb / m.gain
         exc = m.excitation_voltage + m.excitation_noise_rms * noise[1]
-        predicted = self.angle + self.rate * self.period
-        if not saturated:
-            base = inverse_characteristic(v_meas / (exc * m.sensitivity))
-            best = predicted
-            best_err = math.inf
-            for cand in (base, math.pi - base):
-                k = round((predicted - cand) / (2.0 * math.pi))
-                c = cand + 2.0 * math.pi * k
-                if abs(c - predicted) < best_err:
-                    best, best_err = c, abs(c - predicted)
-            resid = best - predicted
-            self.angle = predicted + self.alpha * resid
-            self.rate += self.beta / self.period * resid
-        else:
-            self.angle = predicted
-        from_null = abs(math.remainder(self.angle, math.pi))
-        status = (
-            STATUS_SATURATED if saturated
-            else STATUS_OUT_OF_LINEAR_RANGE if from_null > m.linear_range
-            else STATUS_OK
+        base = inverse_characteristic(v_meas / (exc * m.sensitivity))
+        angle, rate = np.empty(n), np.empty(n)
+        status = np.empty(n, dtype=np.int64)
+        self.angle, self.rate = _track(
+            base,
+            saturated,
+            self.angle,
+            self.rate,
+            self.period,
+            self.alpha,
+            self.beta,
+            m.linear_range,
+            angle,
+            rate,
+            status,
         )
-        return R30ASample(stamp, v_meas, exc, int(code), self.angle, self.rate, status)
+        return R30ABatch(stamps.copy(), v_meas, exc, code, angle, rate, status)

@@ -22,14 +22,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
 
 from rollwing_ros.aeroelastic.config import RigConfig
 from rollwing_ros.aeroelastic.rom import ReducedOrderStepper
 from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
-from rollwing_ros.aeroelastic.stepping import AeroStepper, FullOrderStepper
-from rollwing_ros.rig.friction import DryFriction, roll_step
+from rollwing_ros.aeroelastic.stepping import FullOrderStepper
+from rollwing_ros.rig import loop as rl
 from rollwing_ros.rig.inertia import InertiaModel
-from rollwing_ros.rig.r30a import R30AChannel, R30ASample
+from rollwing_ros.rig.r30a import R30ABatch, R30AChannel
 from rollwing_ros.rig.twin_config import TwinConfig
 
 REGIME_STUCK = 0
@@ -61,17 +64,41 @@ class RigState:
     regime: int
 
 
+@dataclass(frozen=True)
+class DryFriction:
+    """Coulomb friction of the spindle with a breakaway moment above the sliding moment (N m)."""
+
+    breakaway: float
+    sliding: float
+
+    def __post_init__(self) -> None:
+        if not (0.0 <= self.sliding <= self.breakaway < float("inf")):
+            raise ValueError(
+                f"friction needs 0 <= sliding <= breakaway (got {self.sliding}, {self.breakaway})"
+            )
+
+
 def calibrated_friction(steady: SteadyAeroelastic, cfg: RigConfig, twin: TwinConfig) -> DryFriction:
     """Breakaway and sliding moments from the start and stop speeds (Eqs. 24-25, both wings)."""
     spec = twin.friction
 
     def rest_moment(u: float) -> float:
-        s = steady.solve(cfg.lam(u), cfg.eta_te, spec.calibration_gearing * cfg.eta_te,
-                         spring_locked=cfg.spring_locked)
+        s = steady.solve(
+            cfg.lam(u),
+            cfg.eta_te,
+            spec.calibration_gearing * cfg.eta_te,
+            spring_locked=cfg.spring_locked,
+        )
         return 2.0 * abs(float(s.moment_at_rest[0])) * cfg.dynamic_pressure_scale(u)
 
-    breakaway = spec.breakaway_moment if spec.breakaway_moment is not None else rest_moment(spec.start_speed)
-    sliding = spec.sliding_moment if spec.sliding_moment is not None else rest_moment(spec.stop_speed)
+    breakaway = (
+        spec.breakaway_moment
+        if spec.breakaway_moment is not None
+        else rest_moment(spec.start_speed)
+    )
+    sliding = (
+        spec.sliding_moment if spec.sliding_moment is not None else rest_moment(spec.stop_speed)
+    )
     return DryFriction(breakaway=breakaway, sliding=min(sliding, breakaway))
 
 
@@ -82,44 +109,81 @@ class Rig:
         self.cfg = cfg
         self.twin = twin
         self.steady = SteadyAeroelastic(cfg.build_lattice(), cfg.elastic_axis)
+        fo = FullOrderStepper(self.steady.aero, cfg.elastic_axis)
+        self._fo = (
+            fo.s,
+            fo._p_state,
+            fo._p_te,
+            fo._p_le,
+            fo._p_alpha,
+            fo._p_p,
+            fo._src,
+            fo._last,
+            fo._first,
+            fo._y0,
+            fo._u,
+        )
         if twin.aero_model == "rom":
-            self.aero: AeroStepper = ReducedOrderStepper(self.steady.aero, cfg.elastic_axis, twin.rom_modes)
+            rom = ReducedOrderStepper(self.steady.aero, cfg.elastic_axis, twin.rom_modes)
+            self._kind = rl.DENSE_LTI
+            self._lti = (rom.x, rom._m_x, rom._m_u, rom._f, rom._f_u, rom._theta, rom._buf)
         else:
-            self.aero = FullOrderStepper(self.steady.aero, cfg.elastic_axis)
-        self.inertia = twin.roll_inertia or InertiaModel(
-            cfg.chord, cfg.span, cfg.fuselage_radius, front_body_length=twin.front_body_length
-        ).roll_inertia()
+            self._kind = rl.FULL_ORDER
+            z = np.zeros(1)
+            self._lti = (
+                z,
+                np.zeros((2, 1)),
+                np.zeros((2, 4)),
+                np.zeros((1, 1)),
+                np.zeros((1, 4)),
+                np.zeros(4),
+                np.zeros(1),
+            )
+        self.inertia = (
+            twin.roll_inertia
+            or InertiaModel(
+                cfg.chord, cfg.span, cfg.fuselage_radius, front_body_length=twin.front_body_length
+            ).roll_inertia()
+        )
         self.friction = calibrated_friction(self.steady, cfg, twin)
         self.lambda_divergence = (
             self.steady.divergence_lambda(rolling=False),
             self.steady.divergence_lambda(rolling=True),
         )
         self.sensor = R30AChannel(twin.r30a, seed)
-        self.dx = self.steady.lattice.dx
+        par = np.zeros(rl.N_PAR)
+        par[rl.DX_C] = self.steady.lattice.dx * cfg.chord
+        par[rl.CHORD] = cfg.chord
+        par[rl.RHO_C3] = cfg.air_density * cfg.chord**3
+        par[rl.K_ALPHA] = cfg.torsional_stiffness
+        par[rl.I_ROLL] = self.inertia
+        par[rl.I_TORSION] = twin.torsion_inertia
+        par[rl.C_TORSION] = twin.torsion_damping
+        par[rl.M_BREAK] = self.friction.breakaway
+        par[rl.M_SLIDE] = self.friction.sliding
+        par[rl.TUN_TAU] = twin.tunnel.time_constant
+        par[rl.TUN_RATE] = twin.tunnel.max_rate
+        par[rl.TUN_MAX] = twin.tunnel.max_speed
+        par[rl.U_MIN] = twin.min_aero_speed
+        par[rl.LAM_DIV_STUCK], par[rl.LAM_DIV_ROLL] = self.lambda_divergence
+        par[rl.RELAX] = self.steady.lattice.relaxation
+        par[rl.DT_MAX] = self.sensor.period
+        self._par = par
+        self._st = np.zeros(rl.N_STATE)
+        self._out_t, self._out_phi = np.zeros(64), np.zeros(64)
         self.reset()
 
     # ---------------------------------------------------------------- commands
     def reset(self) -> None:
-        """Tunnel off, wing at rest at zero roll angle, surfaces as configured."""
-        self.t = 0.0
-        self.u = 0.0
-        self.u_set = 0.0
-        self.phi = 0.0
-        self.p = 0.0
-        self.p_dot = 0.0
-        self.alpha = 0.0
-        self.alpha_rate = 0.0
-        self.stuck = True
-        self.diverged = False
-        self.spring_locked = self.cfg.spring_locked
-        self.eta_te = self.cfg.eta_te
-        self.eta_le = self.cfg.eta_le
-        self.m_aero = 0.0
-        self.m_fric = 0.0
-        self.m_twist = 0.0
-        self.aero_u = 0.0  # airspeed the aerodynamic state is normalised with (0: at rest)
-        self.aero.reset()
-        self.sensor.reset(self.rep103_roll(self.phi))
+        """Tunnel off, wing at rest at zero roll angle, surfaces and spring as configured."""
+        st = self._st
+        st[:] = 0.0
+        st[rl.STUCK] = 1.0
+        st[rl.LOCKED] = 1.0 if self.cfg.spring_locked else 0.0
+        st[rl.ETA_TE], st[rl.ETA_LE] = self.cfg.eta_te, self.cfg.eta_le
+        self._fo[0][:] = 0.0
+        self._lti[0][:] = 0.0
+        self.sensor.reset(0.0)
         self._next_sample = self.sensor.period
 
     def set_airspeed(self, setpoint: float) -> None:
@@ -130,8 +194,10 @@ class Rig:
         if setpoint < 0.0:
             raise CommandRejected(f"airspeed setpoint {setpoint} m/s is negative")
         if setpoint > top:
-            raise CommandRejected(f"airspeed setpoint {setpoint} m/s is above the tunnel's {top} m/s")
-        self.u_set = float(setpoint)
+            raise CommandRejected(
+                f"airspeed setpoint {setpoint} m/s is above the tunnel's {top} m/s"
+            )
+        self._st[rl.U_SET] = float(setpoint)
 
     def set_surfaces(self, eta_te: float, eta_le: float) -> None:
         """Control-surface rotations, rad (each within +-max_deflection)."""
@@ -143,110 +209,70 @@ class Rig:
                 raise CommandRejected(
                     f"{name} {math.degrees(v):.2f} deg is beyond the +-{math.degrees(lim):.1f} deg limit"
                 )
-        self.eta_te, self.eta_le = float(eta_te), float(eta_le)
+        self._st[rl.ETA_TE], self._st[rl.ETA_LE] = float(eta_te), float(eta_le)
 
     def set_spring_locked(self, locked: bool) -> None:
         """Lock (rigid) or release (flexible) the torsion spring."""
-        self.spring_locked = bool(locked)
+        self._st[rl.LOCKED] = 1.0 if locked else 0.0
         if locked:
-            self.alpha = self.alpha_rate = 0.0
+            self._st[rl.ALPHA] = self._st[rl.ALPHA_RATE] = 0.0
 
     # ---------------------------------------------------------------- state
     @staticmethod
-    def rep103_roll(value: float) -> float:
+    def rep103_roll(value: Any) -> Any:
         """Paper-frame roll quantity (p > 0 raises the right wing) in REP 103 (right wing down)."""
         return -value
 
     @property
-    def regime(self) -> int:
-        if self.diverged:
-            return REGIME_DIVERGED
-        return REGIME_STUCK if self.stuck else REGIME_ROLLING
+    def time(self) -> float:
+        return float(self._st[rl.T])
 
     @property
-    def lam(self) -> float:
-        return self.cfg.lam(self.u) if self.u > 0.0 else 0.0
+    def regime(self) -> int:
+        st = self._st
+        if st[rl.DIVERGED] > 0.5:
+            return REGIME_DIVERGED
+        return REGIME_STUCK if st[rl.STUCK] > 0.5 else REGIME_ROLLING
 
     def state(self) -> RigState:
-        return RigState(self.t, self.u, self.u_set, self.phi, self.p, self.p_dot, self.alpha,
-                        self.eta_te, self.eta_le, self.m_aero, self.m_fric, self.m_twist,
-                        self.spring_locked, self.regime)
+        st = self._st
+        return RigState(
+            float(st[rl.T]),
+            float(st[rl.U]),
+            float(st[rl.U_SET]),
+            float(st[rl.PHI]),
+            float(st[rl.P]),
+            float(st[rl.P_DOT]),
+            float(st[rl.ALPHA]),
+            float(st[rl.ETA_TE]),
+            float(st[rl.ETA_LE]),
+            float(st[rl.M_AERO]),
+            float(st[rl.M_FRIC]),
+            float(st[rl.M_TWIST]),
+            bool(st[rl.LOCKED] > 0.5),
+            self.regime,
+        )
 
     # ---------------------------------------------------------------- stepping
-    def advance(self, duration: float) -> list[R30ASample]:
-        """Step the rig by ``duration`` seconds; returns the R30A samples taken meanwhile."""
+    def advance(self, duration: float) -> R30ABatch:
+        """Step the rig by at least ``duration`` seconds (whole aerodynamic steps: the rig's time
+        may pass the target by less than one step); returns the R30A samples taken meanwhile."""
         if not (math.isfinite(duration) and duration >= 0.0):
             raise ValueError(f"duration must be >= 0 (got {duration})")
-        t_end = self.t + duration
-        samples: list[R30ASample] = []
-        while self.t < t_end - 1e-12:
-            dt = self.dx * self.cfg.chord / self.u if self.u >= self.twin.min_aero_speed else math.inf
-            dt = min(dt, self.sensor.period, t_end - self.t)
-            phi0, t0 = self.phi, self.t
-            self._step(dt)
-            while self._next_sample <= self.t + 1e-12:
-                frac = (self._next_sample - t0) / dt
-                phi_s = phi0 + frac * (self.phi - phi0)
-                samples.append(self.sensor.sample(self._next_sample, self.rep103_roll(phi_s)))
-                self._next_sample += self.sensor.period
-        return samples
-
-    def _step(self, dt: float) -> None:
-        cfg, tw = self.cfg, self.twin
-        u = self.u
-        aero_on = u >= tw.min_aero_speed
-        lam = cfg.lam(u) if aero_on else 0.0
-        limit = self.lambda_divergence[0 if self.stuck else 1]
-        if aero_on and (lam >= limit or (self.diverged and lam >= 0.98 * limit)):
-            self.diverged = True
-        elif self.diverged:
-            self.diverged = False
-            self.aero.reset()
-            self.aero_u = 0.0
-        if aero_on and not self.diverged:
-            self._aero_step(dt, u)
-        elif not self.diverged:
-            self.aero.reset()
-            self.aero_u = 0.0
-            self.m_aero = self.m_twist = 0.0
-            p_new, self.stuck, self.m_fric = roll_step(self.p, self.stuck, 0.0, 0.0, self.inertia, dt,
-                                                       self.friction)
-            self._advance_roll(p_new, dt)
-        self.t += dt
-        self.u = tw.tunnel.advance(u, self.u_set, dt)
-
-    def _aero_step(self, dt: float, u: float) -> None:
-        cfg, tw = self.cfg, self.twin
-        if self.aero_u > 0.0 and self.aero_u != u:
-            self.aero.rescale(self.aero_u / u)
-        self.aero_u = u
-        q = cfg.dynamic_pressure_scale(u)
-        k_bar = cfg.torsional_stiffness / q
-        to_bar = cfg.chord / u  # p_bar = p c / U
-        m = self.aero.predict(self.eta_te, self.eta_le)
-        t0, ta, tp = float(m.base[0]), float(m.d_alpha[0]), float(m.d_p[0]) * to_bar
-        r0, ra, rp = float(m.base[1]), float(m.d_alpha[1]), float(m.d_p[1]) * to_bar
-        # alpha' = a0 + a1 p' from the torsion row (moments on q; p' in rad/s).
-        if self.spring_locked:
-            a0 = a1 = 0.0
-        else:
-            ia, ca = tw.torsion_inertia / (q * dt * dt), tw.torsion_damping / (q * dt)
-            lhs = k_bar + ta + ia + ca
-            a0 = (-t0 + ia * (self.alpha + self.alpha_rate * dt) + ca * self.alpha) / lhs
-            a1 = -tp / lhs
-        m0 = 2.0 * q * (r0 + ra * a0)
-        m1 = 2.0 * q * (rp + ra * a1)
-        p_new, self.stuck, self.m_fric = roll_step(self.p, self.stuck, m0, m1, self.inertia, dt,
-                                                   self.friction)
-        alpha_new = a0 + a1 * p_new
-        self.m_aero = m0 + m1 * p_new
-        self.m_twist = q * (t0 + ta * alpha_new + tp * p_new)
-        self.aero.commit(alpha_new, p_new * to_bar)
-        self.alpha_rate = (alpha_new - self.alpha) / dt
-        self.alpha = alpha_new
-        self._advance_roll(p_new, dt)
-
-    def _advance_roll(self, p_new: float, dt: float) -> None:
-        self.p_dot = (p_new - self.p) / dt
-        self.phi += 0.5 * (self.p + p_new) * dt
-        self.p = p_new
+        st = self._st
+        n_max = int(duration / self.sensor.period) + 4
+        if self._out_t.shape[0] < n_max:
+            self._out_t, self._out_phi = np.zeros(n_max), np.zeros(n_max)
+        n, self._next_sample = rl.run_until(
+            st,
+            self._par,
+            self._kind,
+            self._fo,
+            self._lti,
+            st[rl.T] + duration,
+            self._next_sample,
+            self.sensor.period,
+            self._out_t,
+            self._out_phi,
+        )
+        return self.sensor.sample_batch(self._out_t[:n], self.rep103_roll(self._out_phi[:n]))

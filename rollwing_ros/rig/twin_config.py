@@ -70,13 +70,21 @@ def twin_from_dict(raw: dict[str, Any] | None) -> TwinConfig:
         return TwinConfig(
             aero_model=str(raw.get("aero_model", "full")),
             rom_modes=int(raw.get("rom_modes", 64)),
-            roll_inertia=(to_si(raw["roll_inertia"], ("kg*m^2",)) if "roll_inertia" in raw else None),
+            roll_inertia=(
+                to_si(raw["roll_inertia"], ("kg*m^2",)) if "roll_inertia" in raw else None
+            ),
             front_body_length=to_si(raw.get("front_body_length", 0.15), ("m", "cm")),
             friction=FrictionSpec(
-                breakaway_moment=(to_si(fr["breakaway_moment"], ("N*m", "kgf*m"))
-                                  if "breakaway_moment" in fr else None),
-                sliding_moment=(to_si(fr["sliding_moment"], ("N*m", "kgf*m"))
-                                if "sliding_moment" in fr else None),
+                breakaway_moment=(
+                    to_si(fr["breakaway_moment"], ("N*m", "kgf*m"))
+                    if "breakaway_moment" in fr
+                    else None
+                ),
+                sliding_moment=(
+                    to_si(fr["sliding_moment"], ("N*m", "kgf*m"))
+                    if "sliding_moment" in fr
+                    else None
+                ),
                 start_speed=to_si(fr.get("start_speed", 10.3), ("m/s",)),
                 stop_speed=to_si(fr.get("stop_speed", 5.4), ("m/s",)),
                 calibration_gearing=float(fr.get("calibration_gearing", 0.0)),

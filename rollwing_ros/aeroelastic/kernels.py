@@ -1,0 +1,78 @@
+"""Compiled (numba) inner loops of the unsteady aeroelastic steppers: one implementation, used by
+the Python steppers of :mod:`rollwing_ros.aeroelastic.stepping` and :mod:`rollwing_ros.aeroelastic.rom`
+and by the rig's time loop, so that a step costs microseconds instead of the ~15 us of numpy calls.
+
+Two model forms:
+  * full order (Eq. 16), state s = [h; Q_s g; D1.g; C1.g]: projections
+    y = P_state s + P_te eta_te + P_le eta_le + P_alpha alpha' + P_p p_bar', convection by an index map;
+  * dense LTI (the ROM of Eq. 17 in real form), x' = F x + F_u theta', moments = M_x x + M_u theta',
+    theta = (alpha, p_bar, eta_te, eta_le).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True, fastmath=True)
+def fo_predict(s, p_state, p_te, p_le, eta_te, eta_le, y0):  # type: ignore[no-untyped-def]
+    """y0 = P_state s + P_te eta_te + P_le eta_le; returns (torsion, roll) at alpha' = p' = 0."""
+    n_rows, n = p_state.shape
+    for i in range(n_rows):
+        acc = p_te[i] * eta_te + p_le[i] * eta_le
+        for j in range(n):
+            acc += p_state[i, j] * s[j]
+        y0[i] = acc
+    return y0[0] + s[n - 2], y0[1] + s[n - 1]
+
+
+@njit(cache=True)
+def fo_commit(s, y0, p_alpha, p_p, alpha, p_bar, src, last, first, relaxation, u):  # type: ignore[no-untyped-def]
+    """Advance the full-order state with the chosen alpha', p_bar' (after fo_predict)."""
+    nk = src.shape[0]
+    kn = first.shape[0]
+    for i in range(nk):
+        u[i] = s[src[i]]
+    for i in range(last.shape[0]):
+        u[last[i]] += relaxation * s[last[i]]
+    for n in range(kn):
+        strip = y0[4 + n] + p_alpha[4 + n] * alpha + p_p[4 + n] * p_bar
+        u[first[n]] -= strip
+        s[nk + n] = strip
+    for i in range(nk):
+        s[i] = u[i]
+    m = s.shape[0]
+    s[m - 2] = y0[2] + p_alpha[2] * alpha + p_p[2] * p_bar
+    s[m - 1] = y0[3] + p_alpha[3] * alpha + p_p[3] * p_bar
+
+
+@njit(cache=True, fastmath=True)
+def lti_predict(x, m_x, m_u, eta_te, eta_le):  # type: ignore[no-untyped-def]
+    """Moments (torsion, roll) of the dense LTI form at alpha' = p' = 0."""
+    out0 = m_u[0, 2] * eta_te + m_u[0, 3] * eta_le
+    out1 = m_u[1, 2] * eta_te + m_u[1, 3] * eta_le
+    for j in range(x.shape[0]):
+        out0 += m_x[0, j] * x[j]
+        out1 += m_x[1, j] * x[j]
+    return out0, out1
+
+
+@njit(cache=True, fastmath=True)
+def lti_commit(x, f, f_u, theta, buf):  # type: ignore[no-untyped-def]
+    """x' = F x + F_u theta' in place."""
+    n = x.shape[0]
+    for i in range(n):
+        acc = 0.0
+        for k in range(4):
+            acc += f_u[i, k] * theta[k]
+        for j in range(n):
+            acc += f[i, j] * x[j]
+        buf[i] = acc
+    for i in range(n):
+        x[i] = buf[i]
+
+
+def as_float_arrays(*arrays: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Contiguous float64 copies for the kernels."""
+    return tuple(np.ascontiguousarray(a, dtype=np.float64) for a in arrays)

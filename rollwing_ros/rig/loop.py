@@ -1,0 +1,189 @@
+"""The rig's time loop, compiled with numba: tunnel, unsteady aeroelastic step, torsion, rolling
+dynamics with stick/slip, roll angle. :class:`rollwing_ros.rig.rig.Rig` documents the equations;
+this module is their one implementation, run between two sensor samples per call.
+
+State and parameters travel as float arrays indexed by the constants below.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from rollwing_ros.aeroelastic.kernels import fo_commit, fo_predict, lti_commit, lti_predict
+
+# state indices
+T, U, U_SET, PHI, P, P_DOT, ALPHA, ALPHA_RATE = 0, 1, 2, 3, 4, 5, 6, 7
+STUCK, DIVERGED, LOCKED, ETA_TE, ETA_LE, M_AERO, M_FRIC, M_TWIST, AERO_U = (
+    8,
+    9,
+    10,
+    11,
+    12,
+    13,
+    14,
+    15,
+    16,
+)
+N_STATE = 17
+# parameter indices
+DX_C, CHORD, RHO_C3, K_ALPHA, I_ROLL, I_TORSION, C_TORSION, M_BREAK, M_SLIDE = (
+    0,
+    1,
+    2,
+    3,
+    4,
+    5,
+    6,
+    7,
+    8,
+)
+TUN_TAU, TUN_RATE, TUN_MAX, U_MIN, LAM_DIV_STUCK, LAM_DIV_ROLL, RELAX, DT_MAX = (
+    9,
+    10,
+    11,
+    12,
+    13,
+    14,
+    15,
+    16,
+)
+N_PAR = 17
+# aerodynamic model kinds
+FULL_ORDER, DENSE_LTI = 0, 1
+
+
+@njit(cache=True)
+def roll_step(p, stuck, m0, m1, inertia, dt, breakaway, sliding):  # type: ignore[no-untyped-def]
+    """Implicit Euler step of I dp/dt = M_aero(p') - M_f with exact stick and slip.
+
+    M_aero(p') = m0 + m1 p' (m1 < 0: roll damping). A stuck wing breaks away only when |m0| exceeds
+    the breakaway moment; a rolling wing that would reverse within the step stops (p' = 0) and
+    sticks if friction can hold it, so the rate never chatters through zero.
+    Returns (p', stuck', friction moment).
+    """
+    for _ in range(2):
+        if stuck:
+            if abs(m0) <= breakaway:
+                return 0.0, True, m0
+            direction = 1.0 if m0 > 0.0 else -1.0
+        else:
+            direction = 1.0 if p > 0.0 else -1.0
+        f = sliding * direction
+        a = inertia / dt
+        p_new = (a * p + m0 - f) / (a - m1)
+        if p_new * direction > 0.0:
+            return p_new, False, f
+        p, stuck = 0.0, True  # stopped within the step: test breakaway from rest
+    return 0.0, True, m0
+
+
+@njit(cache=True)
+def tunnel_advance(u, u_set, dt, tau, rate, u_max):  # type: ignore[no-untyped-def]
+    """First-order lag (exact over dt) with a rate limit, clipped to [0, u_max]."""
+    target = u_set + (u - u_set) * math.exp(-dt / tau) if tau > 0.0 else u_set
+    step = min(rate * dt, max(-rate * dt, target - u))
+    return min(max(u + step, 0.0), u_max)
+
+
+@njit(cache=True)
+def run_until(st, par, kind, fo, lti, t_stop, next_sample, period, out_t, out_phi):  # type: ignore[no-untyped-def]
+    """Advance the rig state ``st`` by whole aerodynamic steps (dx c/U each) until t >= t_stop.
+
+    The roll angle at every sample instant passed meanwhile is interpolated within its step into
+    out_t, out_phi. Returns (number of samples, next sample instant).
+    """
+    s, p_state, p_te, p_le, p_alpha, p_p, src, last, first, y0, ubuf = fo
+    x, m_x, m_u, f_lti, f_u, theta, xbuf = lti
+    n_out = 0
+    while st[T] < t_stop - 1e-12:
+        t_prev, phi_prev = st[T], st[PHI]
+        u = st[U]
+        aero_on = u >= par[U_MIN]
+        dt = par[DX_C] / u if aero_on else par[DT_MAX]
+        dt = min(dt, par[DT_MAX])
+        q = par[RHO_C3] * u * u
+        lam = q / par[K_ALPHA] if aero_on else 0.0
+        limit = par[LAM_DIV_STUCK] if st[STUCK] > 0.5 else par[LAM_DIV_ROLL]
+        if aero_on and (lam >= limit or (st[DIVERGED] > 0.5 and lam >= 0.98 * limit)):
+            st[DIVERGED] = 1.0
+        elif st[DIVERGED] > 0.5:
+            st[DIVERGED] = 0.0
+            st[AERO_U] = 0.0
+        if st[DIVERGED] < 0.5:
+            if aero_on:
+                if st[AERO_U] == 0.0:
+                    s[:] = 0.0
+                    x[:] = 0.0
+                elif st[AERO_U] != u:
+                    factor = st[AERO_U] / u
+                    s *= factor
+                    x *= factor
+                st[AERO_U] = u
+                to_bar = par[CHORD] / u
+                if kind == FULL_ORDER:
+                    t0, r0 = fo_predict(s, p_state, p_te, p_le, st[ETA_TE], st[ETA_LE], y0)
+                    ta, tp, ra, rp = p_alpha[0], p_p[0] * to_bar, p_alpha[1], p_p[1] * to_bar
+                else:
+                    t0, r0 = lti_predict(x, m_x, m_u, st[ETA_TE], st[ETA_LE])
+                    ta, tp, ra, rp = m_u[0, 0], m_u[0, 1] * to_bar, m_u[1, 0], m_u[1, 1] * to_bar
+                if st[LOCKED] > 0.5:
+                    a0 = 0.0
+                    a1 = 0.0
+                else:
+                    ia = par[I_TORSION] / (q * dt * dt)
+                    ca = par[C_TORSION] / (q * dt)
+                    lhs = par[K_ALPHA] / q + ta + ia + ca
+                    a0 = (-t0 + ia * (st[ALPHA] + st[ALPHA_RATE] * dt) + ca * st[ALPHA]) / lhs
+                    a1 = -tp / lhs
+                m0 = 2.0 * q * (r0 + ra * a0)
+                m1 = 2.0 * q * (rp + ra * a1)
+                p_new, stuck, f = roll_step(
+                    st[P], st[STUCK] > 0.5, m0, m1, par[I_ROLL], dt, par[M_BREAK], par[M_SLIDE]
+                )
+                alpha_new = a0 + a1 * p_new
+                st[M_AERO] = m0 + m1 * p_new
+                st[M_TWIST] = q * (t0 + ta * alpha_new + tp * p_new)
+                if kind == FULL_ORDER:
+                    fo_commit(
+                        s,
+                        y0,
+                        p_alpha,
+                        p_p,
+                        alpha_new,
+                        p_new * to_bar,
+                        src,
+                        last,
+                        first,
+                        par[RELAX],
+                        ubuf,
+                    )
+                else:
+                    theta[0] = alpha_new
+                    theta[1] = p_new * to_bar
+                    theta[2] = st[ETA_TE]
+                    theta[3] = st[ETA_LE]
+                    lti_commit(x, f_lti, f_u, theta, xbuf)
+                st[ALPHA_RATE] = (alpha_new - st[ALPHA]) / dt
+                st[ALPHA] = alpha_new
+            else:
+                st[AERO_U] = 0.0
+                st[M_AERO] = 0.0
+                st[M_TWIST] = 0.0
+                p_new, stuck, f = roll_step(
+                    st[P], st[STUCK] > 0.5, 0.0, 0.0, par[I_ROLL], dt, par[M_BREAK], par[M_SLIDE]
+                )
+            st[STUCK] = 1.0 if stuck else 0.0
+            st[M_FRIC] = f
+            st[P_DOT] = (p_new - st[P]) / dt
+            st[PHI] += 0.5 * (st[P] + p_new) * dt
+            st[P] = p_new
+        st[T] += dt
+        st[U] = tunnel_advance(u, st[U_SET], dt, par[TUN_TAU], par[TUN_RATE], par[TUN_MAX])
+        while next_sample <= st[T] + 1e-12 and n_out < out_t.shape[0]:
+            out_t[n_out] = next_sample
+            out_phi[n_out] = phi_prev + (next_sample - t_prev) / dt * (st[PHI] - phi_prev)
+            n_out += 1
+            next_sample += period
+    return n_out, next_sample
