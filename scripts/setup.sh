@@ -152,4 +152,5 @@ from rollwing_msgs.msg import R30AChannel  # noqa: F401
 rclpy.init()
 rclpy.shutdown()
 EOF
+"$py" -m rollwing_ros.rig.warm || die "warming the caches failed"
 say "done in $((SECONDS - t_start)) s; use $py (or: source $venv/bin/activate)"

@@ -20,7 +20,10 @@ pair is always kept whole. Because the static part is exact, the steady state is
 
 from __future__ import annotations
 
+import hashlib
+import os
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -50,6 +53,39 @@ class ModalBasis:
     yt_b: ComplexArray
     static: FloatArray
     n_wing: int
+
+    @classmethod
+    def cached(cls, model: VortexLattice, cache_dir: Path | None = None) -> ModalBasis:
+        """The basis of ``model``, from a cache file keyed by the lattice's operators if present.
+
+        The eigen-decomposition takes seconds; the cache (default ~/.cache/rollwing_ros, or
+        $ROLLWING_CACHE) makes a node start in well under a second after the first run.
+        """
+        root = cache_dir or Path(
+            os.environ.get("ROLLWING_CACHE", Path.home() / ".cache" / "rollwing_ros")
+        )
+        a, b, e = model.system_matrices()
+        key = hashlib.sha256(
+            b"".join(np.ascontiguousarray(m).tobytes() for m in (a, b, e))
+        ).hexdigest()[:24]
+        path = root / f"modal_basis_{key}.npz"
+        if path.exists():
+            try:
+                with np.load(path) as f:
+                    return cls(f["z"], f["x"], f["yt_b"], f["static"], int(f["n_wing"]))
+            except (OSError, KeyError, ValueError):
+                path.unlink(missing_ok=True)
+        basis = cls.compute(model)
+        try:
+            root.mkdir(parents=True, exist_ok=True)
+            tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
+            np.savez(
+                tmp, z=basis.z, x=basis.x, yt_b=basis.yt_b, static=basis.static, n_wing=basis.n_wing
+            )
+            tmp.replace(path)
+        except OSError:
+            pass  # a read-only home: compute every time
+        return basis
 
     @classmethod
     def compute(cls, model: VortexLattice) -> ModalBasis:
@@ -93,7 +129,7 @@ class ReducedOrderStepper:
         n_modes: int,
         basis: ModalBasis | None = None,
     ):
-        self.basis = basis if basis is not None else ModalBasis.compute(model)
+        self.basis = basis if basis is not None else ModalBasis.cached(model)
         b = self.basis
         self.n_modes = b.retained(n_modes)
         r = self.n_modes

@@ -24,8 +24,8 @@ controls:
 lattice: {km: 40, kn: 10, n_wake: 80, relaxation: 0.992, hinge_rule: overlap}
 # What the tunnel has that the paper's model does not (rollwing_ros.rig); see the modules' docs.
 twin:
-  aero_model: full            # full (Eq. 16) or rom (Eq. 17)
-  rom_modes: 64
+  aero_model: rom             # rom (Eq. 17, real time with margin) or full (Eq. 16)
+  rom_modes: 32               # transient error 0.1 % (tau >= 1), steady state exact: REPRODUCTION.md
   front_body_length: {value: 0.15, unit: m}   # rotating front fuselage, for the roll inertia
   friction:
     start_speed: {value: 10.3, unit: m/s}     # breakaway calibrated here at r = 0 (Eqs. 24-25)

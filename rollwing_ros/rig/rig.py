@@ -21,7 +21,7 @@ gives the REP 103 roll (positive right wing down) that the R30A sees and ROS pub
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -33,6 +33,7 @@ from rollwing_ros.aeroelastic.stepping import FullOrderStepper
 from rollwing_ros.rig import loop as rl
 from rollwing_ros.rig.inertia import InertiaModel
 from rollwing_ros.rig.r30a import R30ABatch, R30AChannel
+from rollwing_ros.rig.tunnel import TunnelModel
 from rollwing_ros.rig.twin_config import TwinConfig
 
 REGIME_STUCK = 0
@@ -216,6 +217,39 @@ class Rig:
         self._st[rl.LOCKED] = 1.0 if locked else 0.0
         if locked:
             self._st[rl.ALPHA] = self._st[rl.ALPHA_RATE] = 0.0
+
+    def set_friction(self, breakaway: float, sliding: float) -> None:
+        """Breakaway and sliding friction moments, N m (0 <= sliding <= breakaway)."""
+        try:
+            self.friction = DryFriction(breakaway=float(breakaway), sliding=float(sliding))
+        except ValueError as err:
+            raise CommandRejected(str(err)) from err
+        self._par[rl.M_BREAK], self._par[rl.M_SLIDE] = (
+            self.friction.breakaway,
+            self.friction.sliding,
+        )
+
+    def set_roll_inertia(self, inertia: float) -> None:
+        """Roll moment of inertia, kg m^2 (> 0)."""
+        if not (math.isfinite(inertia) and inertia > 0.0):
+            raise CommandRejected(f"roll inertia must be positive and finite (got {inertia})")
+        self.inertia = float(inertia)
+        self._par[rl.I_ROLL] = self.inertia
+
+    def set_tunnel(self, tunnel: TunnelModel) -> None:
+        """Tunnel dynamics (lag, rate limit, top speed); the setpoint is clipped to the new top."""
+        self.twin = replace(self.twin, tunnel=tunnel)
+        self._par[rl.TUN_TAU], self._par[rl.TUN_RATE] = tunnel.time_constant, tunnel.max_rate
+        self._par[rl.TUN_MAX] = tunnel.max_speed
+        self._st[rl.U_SET] = min(self._st[rl.U_SET], tunnel.max_speed)
+
+    def set_max_deflection(self, limit: float) -> None:
+        """Surface deflection limit, rad (0, 45 deg]."""
+        if not (0.0 < limit <= math.radians(45.0)):
+            raise CommandRejected(
+                f"deflection limit must lie in (0, 45] deg (got {math.degrees(limit)})"
+            )
+        self.twin = replace(self.twin, max_deflection=float(limit))
 
     # ---------------------------------------------------------------- state
     @staticmethod

@@ -1,0 +1,347 @@
+"""The twin on ROS 2: ``python -m rollwing_ros.sim_node [--ros-args -p name:=value --params-file F]``.
+
+Subscribes  /tunnel/command   rollwing_msgs/TunnelCommand   (reliable)
+            /surfaces/command rollwing_msgs/SurfaceCommand  (reliable)
+Publishes   /r30a             rollwing_msgs/R30AChannel     (sensor data QoS, at the R30A rate)
+            /tunnel/state     rollwing_msgs/TunnelState     (sensor data QoS, state_rate)
+            /wing/state       rollwing_msgs/WingState       (sensor data QoS, state_rate; the truth)
+            /diagnostics      diagnostic_msgs/DiagnosticArray
+            /clock            rosgraph_msgs/Clock           (when own_clock is true)
+Services    /sim/reset        std_srvs/Trigger
+            /sim/lock_spring  std_srvs/SetBool              (true: rigid, false: flexible)
+
+A thin adapter: the rig (rollwing_ros.rig) does all the physics; the node converts messages and
+parameters, owns time and QoS, and rejects bad commands with a logged reason.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from typing import Any
+
+import rclpy
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
+from rclpy._rclpy_pybind11 import RCLError
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy, qos_profile_sensor_data
+from rollwing_msgs.msg import R30AChannel, SurfaceCommand, TunnelCommand, TunnelState, WingState
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import SetBool, Trigger
+
+from rollwing_ros.aeroelastic.config import ConfigError, load_config
+from rollwing_ros.nodes import rig_params
+from rollwing_ros.rig.rig import CommandRejected, Rig
+from rollwing_ros.rig.tunnel import TunnelModel
+from rollwing_ros.rig.twin_config import twin_from_dict
+
+COMMAND_QOS = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
+LATCHED_QOS = QoSProfile(
+    depth=1,
+    reliability=QoSReliabilityPolicy.RELIABLE,
+    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+)
+
+
+def stamp(t: float) -> Time:
+    """A builtin_interfaces/Time from seconds."""
+    sec = math.floor(t)
+    return Time(sec=int(sec), nanosec=min(round((t - sec) * 1e9), 999_999_999))
+
+
+def _descriptor(
+    description: str, lo: Any, hi: Any, read_only: bool, value: Any
+) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=description, read_only=read_only)
+    if lo is not None and isinstance(value, bool) is False:
+        if isinstance(value, int):
+            d.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=0)]
+        elif isinstance(value, float):
+            d.floating_point_range = [
+                FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)
+            ]
+    return d
+
+
+class SimNode(Node):
+    """The digital twin of the tunnel rig."""
+
+    def __init__(self) -> None:
+        super().__init__("rollwing_sim", automatically_declare_parameters_from_overrides=False)
+        node_values = {}
+        for name, (default, desc, lo, hi, runtime) in rig_params.NODE_PARAMS.items():
+            self.declare_parameter(name, default, _descriptor(desc, lo, hi, not runtime, default))
+            node_values[name] = self.get_parameter(name).value
+        cfg = load_config(node_values["config"])
+        twin = twin_from_dict(cfg.extra.get("twin"))
+        values = {}
+        for spec, (name, default) in zip(
+            rig_params.SPECS, rig_params.defaults(cfg, twin).items(), strict=True
+        ):
+            self.declare_parameter(
+                name,
+                default,
+                _descriptor(spec.description, spec.lo, spec.hi, not spec.runtime, default),
+            )
+            values[name] = self.get_parameter(name).value
+        cfg, twin = rig_params.apply(cfg, twin, values)
+        self.rig = Rig(cfg, twin, seed=int(node_values["seed"]))
+        self.own_clock = bool(node_values["own_clock"])
+        self.time_scale = float(node_values["time_scale"])
+        self.state_period = 1.0 / float(node_values["state_rate"])
+        self.diag_period = 1.0 / float(node_values["diagnostics_rate"])
+        self.rejected: dict[str, int] = {"tunnel": 0, "surfaces": 0, "parameters": 0}
+        self.last_rejection = ""
+        self.published = 0
+        self.origin = 0.0 if self.own_clock else time.time()
+
+        self.pub_r30a = self.create_publisher(R30AChannel, "r30a", qos_profile_sensor_data)
+        self.pub_tunnel = self.create_publisher(
+            TunnelState, "tunnel/state", qos_profile_sensor_data
+        )
+        self.pub_wing = self.create_publisher(WingState, "wing/state", qos_profile_sensor_data)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", 10)
+        self.pub_clock = self.create_publisher(Clock, "clock", 10) if self.own_clock else None
+        self.create_subscription(TunnelCommand, "tunnel/command", self.on_tunnel, COMMAND_QOS)
+        self.create_subscription(SurfaceCommand, "surfaces/command", self.on_surfaces, COMMAND_QOS)
+        self.create_service(Trigger, "sim/reset", self.on_reset)
+        self.create_service(SetBool, "sim/lock_spring", self.on_lock)
+        self.add_on_set_parameters_callback(self.on_parameters)
+        self._next_state = 0.0
+        self._r30a_msg = R30AChannel()
+        self._r30a_msg.header.frame_id = "r30a"
+        f = self.rig.friction
+        self.get_logger().info(
+            f"rig '{cfg.name}' ready: {twin.aero_model} model, {self.rig.steady.lattice.n_unknowns} "
+            f"unknowns, I = {self.rig.inertia:.3e} kg m^2, friction breakaway {f.breakaway:.3e} N m, "
+            f"sliding {f.sliding:.3e} N m, R30A at {twin.r30a.sample_rate:g} Hz, "
+            f"{'own clock' if self.own_clock else 'wall clock'}, time scale {self.time_scale:g}"
+        )
+
+    # ------------------------------------------------------------ commands
+    def _reject(self, kind: str, reason: str) -> None:
+        self.rejected[kind] += 1
+        self.last_rejection = f"{kind}: {reason}"
+        self.get_logger().warning(f"rejected {kind} command: {reason}")
+
+    def on_tunnel(self, msg: TunnelCommand) -> None:
+        try:
+            self.rig.set_airspeed(msg.airspeed_setpoint)
+        except CommandRejected as err:
+            self._reject("tunnel", str(err))
+
+    def on_surfaces(self, msg: SurfaceCommand) -> None:
+        try:
+            self.rig.set_surfaces(msg.eta_te, msg.eta_le)
+        except CommandRejected as err:
+            self._reject("surfaces", str(err))
+
+    def on_reset(self, _req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
+        t = self.rig.time
+        self.rig.reset()
+        # Time keeps running: the rig restarts from rest but stamps stay monotonic.
+        self.origin += t
+        self._next_state = 0.0
+        resp.success, resp.message = True, "rig reset: tunnel off, wing at rest"
+        return resp
+
+    def on_lock(self, req: SetBool.Request, resp: SetBool.Response) -> SetBool.Response:
+        self.rig.set_spring_locked(req.data)
+        resp.success = True
+        resp.message = "spring locked (rigid)" if req.data else "spring released (flexible)"
+        return resp
+
+    def on_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        """Validate and apply run-time parameter changes; refuse the whole set on any error."""
+        rig = self.rig
+        try:
+            for p in params:
+                v = p.value
+                if isinstance(v, float) and not math.isfinite(v):
+                    raise CommandRejected(f"{p.name} = {v} is not finite")
+                if p.name == "spring_locked":
+                    rig.set_spring_locked(bool(v))
+                elif p.name == "friction.breakaway_moment":
+                    rig.set_friction(
+                        v if v >= 0.0 else rig.friction.breakaway, rig.friction.sliding
+                    )
+                elif p.name == "friction.sliding_moment":
+                    rig.set_friction(
+                        rig.friction.breakaway, v if v >= 0.0 else rig.friction.sliding
+                    )
+                elif p.name == "roll_inertia":
+                    if v >= 0.0:
+                        rig.set_roll_inertia(v)
+                elif p.name.startswith("tunnel."):
+                    field = p.name.split(".", 1)[1]
+                    tm = rig.twin.tunnel
+                    rig.set_tunnel(TunnelModel(**{**tm.__dict__, field: float(v)}))
+                elif p.name == "max_deflection":
+                    rig.set_max_deflection(v)
+                elif p.name == "time_scale":
+                    if v < 0.0:
+                        raise CommandRejected("time_scale must be >= 0")
+                    self.time_scale = float(v)
+        except (CommandRejected, ValueError) as err:
+            self._reject("parameters", str(err))
+            return SetParametersResult(successful=False, reason=str(err))
+        return SetParametersResult(successful=True)
+
+    # ------------------------------------------------------------ publishing
+    def publish_chunk(self, duration: float) -> None:
+        """Advance the rig and publish what happened meanwhile."""
+        batch = self.rig.advance(duration)
+        msg = self._r30a_msg
+        pub = self.pub_r30a.publish
+        origin = self.origin
+        for i in range(len(batch)):
+            msg.header.stamp = stamp(origin + float(batch.stamp[i]))
+            msg.output_voltage = float(batch.output_voltage[i])
+            msg.excitation_voltage = float(batch.excitation_voltage[i])
+            msg.adc_code = int(batch.adc_code[i])
+            msg.angle = float(batch.angle[i])
+            msg.roll_rate = float(batch.roll_rate[i])
+            msg.status = int(batch.status[i])
+            pub(msg)
+        self.published += len(batch)
+        t = self.rig.time
+        if self.pub_clock is not None:
+            self.pub_clock.publish(Clock(clock=stamp(origin + t)))
+        if t >= self._next_state:
+            self._next_state = t + self.state_period
+            self.publish_state()
+
+    def publish_state(self) -> None:
+        s = self.rig.state()
+        cfg = self.rig.cfg
+        st = stamp(self.origin + s.time)
+        ts = TunnelState()
+        ts.header.stamp, ts.header.frame_id = st, "tunnel"
+        ts.airspeed, ts.airspeed_setpoint = s.airspeed, s.airspeed_setpoint
+        ts.air_density = cfg.air_density
+        ts.dynamic_pressure = 0.5 * cfg.air_density * s.airspeed**2
+        self.pub_tunnel.publish(ts)
+        w = WingState()
+        w.header.stamp, w.header.frame_id = st, "wing"
+        rep = Rig.rep103_roll
+        w.roll_angle, w.roll_rate, w.roll_acceleration = (
+            rep(s.roll_angle),
+            rep(s.roll_rate),
+            rep(s.roll_acceleration),
+        )
+        w.twist, w.airspeed, w.eta_te, w.eta_le = s.twist, s.airspeed, s.eta_te, s.eta_le
+        w.aero_roll_moment, w.friction_moment = rep(s.aero_roll_moment), rep(s.friction_moment)
+        w.twist_moment, w.spring_locked, w.regime = s.twist_moment, s.spring_locked, s.regime
+        self.pub_wing.publish(w)
+
+    def publish_diagnostics(self, wall_rate: float) -> None:
+        s = self.rig.state()
+        d = DiagnosticStatus(name="rollwing_sim: rig", hardware_id="rollwing_twin")
+        regime = ("stuck", "rolling", "diverged")[s.regime]
+        rejected = sum(self.rejected.values())
+        if s.regime == 2:
+            d.level, d.message = (
+                DiagnosticStatus.ERROR,
+                "torsional divergence: state held, lower the airspeed",
+            )
+        elif rejected:
+            d.level, d.message = (
+                DiagnosticStatus.WARN,
+                f"{rejected} commands rejected; last: {self.last_rejection}",
+            )
+        else:
+            d.level, d.message = DiagnosticStatus.OK, regime
+        lam = self.rig.cfg.lam(s.airspeed) if s.airspeed > 0 else 0.0
+        kv = {
+            "regime": regime,
+            "sim_time": f"{s.time:.3f}",
+            "airspeed": f"{s.airspeed:.3f}",
+            "lambda": f"{lam:.4f}",
+            "lambda_divergence": f"{self.rig.lambda_divergence[0]:.3f}",
+            "r30a_published": str(self.published),
+            "r30a_rate_hz": f"{wall_rate:.1f}",
+            "rejected_tunnel": str(self.rejected["tunnel"]),
+            "rejected_surfaces": str(self.rejected["surfaces"]),
+            "rejected_parameters": str(self.rejected["parameters"]),
+            "time_scale": f"{self.time_scale:g}",
+        }
+        d.values = [KeyValue(key=k, value=v) for k, v in kv.items()]
+        arr = DiagnosticArray(status=[d])
+        arr.header.stamp = stamp(self.origin + s.time)
+        self.pub_diag.publish(arr)
+
+
+def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
+    """The twin's loop: advance in chunks, publish, serve callbacks, pace to time_scale."""
+    chunk = 0.005
+    wall0 = time.monotonic()
+    sim0 = node.rig.time
+    next_diag = wall0
+    next_spin = wall0
+    count0, wall_c = node.published, wall0
+    rate = 0.0
+    while rclpy.ok():
+        scale = node.time_scale
+        # Longer chunks when faster than real time: fewer wake-ups, same physics.
+        node.publish_chunk(chunk * (4.0 if scale == 0.0 else min(max(scale, 1.0), 20.0)))
+        now = time.monotonic()
+        if now >= next_spin:
+            # Serve one pending command, service or parameter request. Building the wait set
+            # costs about a millisecond, so this runs once per spin period of wall time.
+            executor.spin_once(timeout_sec=0.0)
+            next_spin = now + (0.005 if scale == 1.0 else 0.02)
+            now = time.monotonic()
+        if now >= next_diag:
+            rate = (node.published - count0) / max(now - wall_c, 1e-9)
+            count0, wall_c = node.published, now
+            node.publish_diagnostics(rate)
+            next_diag = now + node.diag_period
+        if scale > 0.0:
+            target = wall0 + (node.rig.time - sim0) / scale
+            delay = target - time.monotonic()
+            if delay > 0.0:
+                time.sleep(delay)
+            elif delay < -1.0:  # fell behind by more than a second: do not try to catch up
+                wall0, sim0 = time.monotonic(), node.rig.time
+        if scale != node.time_scale:
+            wall0, sim0 = time.monotonic(), node.rig.time
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point."""
+    rclpy.init(args=argv if argv is not None else sys.argv)
+    try:
+        node = SimNode()
+    except (ConfigError, ValueError) as err:
+        print(f"rollwing_sim: {err}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        run(node, executor)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except RCLError:
+        # SIGTERM/SIGINT shut the context down under a publish: a clean stop, not a failure.
+        if node.context.ok():
+            raise
+    finally:
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
