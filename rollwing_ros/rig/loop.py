@@ -88,6 +88,16 @@ def tunnel_advance(u, u_set, dt, tau, rate, u_max):  # type: ignore[no-untyped-d
 
 
 @njit(cache=True)
+def _advance_roll(st, p_new, stuck, f, dt):  # type: ignore[no-untyped-def]
+    """Roll rate, stick flag, friction and roll angle (trapezoidal) after one step."""
+    st[STUCK] = 1.0 if stuck else 0.0
+    st[M_FRIC] = f
+    st[P_DOT] = (p_new - st[P]) / dt
+    st[PHI] += 0.5 * (st[P] + p_new) * dt
+    st[P] = p_new
+
+
+@njit(cache=True)
 def run_until(st, par, kind, fo, lti, t_stop, next_sample, period, out_t, out_phi):  # type: ignore[no-untyped-def]
     """Advance the rig state ``st`` by whole aerodynamic steps (dx c/U each) until t >= t_stop.
 
@@ -111,32 +121,35 @@ def run_until(st, par, kind, fo, lti, t_stop, next_sample, period, out_t, out_ph
         elif st[DIVERGED] > 0.5:
             st[DIVERGED] = 0.0
             st[AERO_U] = 0.0
-        if st[DIVERGED] < 0.5:
-            if aero_on:
-                if st[AERO_U] == 0.0:
-                    s[:] = 0.0
-                    x[:] = 0.0
-                elif st[AERO_U] != u:
-                    factor = st[AERO_U] / u
-                    s *= factor
-                    x *= factor
-                st[AERO_U] = u
-                to_bar = par[CHORD] / u
-                if kind == FULL_ORDER:
-                    t0, r0 = fo_predict(s, p_state, p_te, p_le, st[ETA_TE], st[ETA_LE], y0)
-                    ta, tp, ra, rp = p_alpha[0], p_p[0] * to_bar, p_alpha[1], p_p[1] * to_bar
-                else:
-                    t0, r0 = lti_predict(x, m_x, m_u, st[ETA_TE], st[ETA_LE])
-                    ta, tp, ra, rp = m_u[0, 0], m_u[0, 1] * to_bar, m_u[1, 0], m_u[1, 1] * to_bar
-                if st[LOCKED] > 0.5:
-                    a0 = 0.0
-                    a1 = 0.0
-                else:
-                    ia = par[I_TORSION] / (q * dt * dt)
-                    ca = par[C_TORSION] / (q * dt)
-                    lhs = par[K_ALPHA] / q + ta + ia + ca
+        if st[DIVERGED] < 0.5 and aero_on:
+            if st[AERO_U] == 0.0:
+                s[:] = 0.0
+                x[:] = 0.0
+            elif st[AERO_U] != u:
+                factor = st[AERO_U] / u
+                s *= factor
+                x *= factor
+            st[AERO_U] = u
+            to_bar = par[CHORD] / u
+            if kind == FULL_ORDER:
+                t0, r0 = fo_predict(s, p_state, p_te, p_le, st[ETA_TE], st[ETA_LE], y0)
+                ta, tp, ra, rp = p_alpha[0], p_p[0] * to_bar, p_alpha[1], p_p[1] * to_bar
+            else:
+                t0, r0 = lti_predict(x, m_x, m_u, st[ETA_TE], st[ETA_LE])
+                ta, tp, ra, rp = m_u[0, 0], m_u[0, 1] * to_bar, m_u[1, 0], m_u[1, 1] * to_bar
+            # Torsion row: alpha' = a0 + a1 p' (quasi-static, or implicit Euler with I_a, c_a).
+            a0 = 0.0
+            a1 = 0.0
+            if st[LOCKED] < 0.5:
+                ia = par[I_TORSION] / (q * dt * dt)
+                ca = par[C_TORSION] / (q * dt)
+                lhs = par[K_ALPHA] / q + ta + ia + ca
+                if lhs > 0.0:
                     a0 = (-t0 + ia * (st[ALPHA] + st[ALPHA_RATE] * dt) + ca * st[ALPHA]) / lhs
                     a1 = -tp / lhs
+                else:  # no torsional stiffness left: divergence, the state is held
+                    st[DIVERGED] = 1.0
+            if st[DIVERGED] < 0.5:
                 m0 = 2.0 * q * (r0 + ra * a0)
                 m1 = 2.0 * q * (rp + ra * a1)
                 p_new, stuck, f = roll_step(
@@ -167,18 +180,15 @@ def run_until(st, par, kind, fo, lti, t_stop, next_sample, period, out_t, out_ph
                     lti_commit(x, f_lti, f_u, theta, xbuf)
                 st[ALPHA_RATE] = (alpha_new - st[ALPHA]) / dt
                 st[ALPHA] = alpha_new
-            else:
-                st[AERO_U] = 0.0
-                st[M_AERO] = 0.0
-                st[M_TWIST] = 0.0
-                p_new, stuck, f = roll_step(
-                    st[P], st[STUCK] > 0.5, 0.0, 0.0, par[I_ROLL], dt, par[M_BREAK], par[M_SLIDE]
-                )
-            st[STUCK] = 1.0 if stuck else 0.0
-            st[M_FRIC] = f
-            st[P_DOT] = (p_new - st[P]) / dt
-            st[PHI] += 0.5 * (st[P] + p_new) * dt
-            st[P] = p_new
+                _advance_roll(st, p_new, stuck, f, dt)
+        elif st[DIVERGED] < 0.5:
+            st[AERO_U] = 0.0
+            st[M_AERO] = 0.0
+            st[M_TWIST] = 0.0
+            p_new, stuck, f = roll_step(
+                st[P], st[STUCK] > 0.5, 0.0, 0.0, par[I_ROLL], dt, par[M_BREAK], par[M_SLIDE]
+            )
+            _advance_roll(st, p_new, stuck, f, dt)
         st[T] += dt
         st[U] = tunnel_advance(u, st[U_SET], dt, par[TUN_TAU], par[TUN_RATE], par[TUN_MAX])
         while next_sample <= st[T] + 1e-12 and n_out < out_t.shape[0]:

@@ -11,8 +11,9 @@ Per step, with q = rho U^2 c^3 and the stepper's moments affine in (alpha', p_ba
     implicit Euler): alpha' is affine in p_bar', or 0 with the spring locked;
   * roll: I dp/dt = 2 q R(alpha', p_bar') - M_f, implicit Euler with exact stick/slip
     (:func:`rollwing_ros.rig.friction.roll_step`); 2 q R is the rolling moment of both wings;
-  * divergence: beyond the steady divergence lambda (the wing held, or rolling) the twin stops the
-    aeroelastic update, holds its state and reports DIVERGED until lambda falls back below 98 % of it.
+  * divergence: beyond the steady divergence lambda of the held wing (with inertia the roll rate
+    cannot relieve the twist) the twin stops the aeroelastic update, holds its state and reports
+    DIVERGED until lambda falls back below 98 % of it.
 
 Signs: the state here is in the paper's frame (p > 0 raises the right wing); :meth:`Rig.rep103_roll`
 gives the REP 103 roll (positive right wing down) that the R30A sees and ROS publishes.
@@ -147,10 +148,11 @@ class Rig:
             ).roll_inertia()
         )
         self.friction = calibrated_friction(self.steady, cfg, twin)
-        self.lambda_divergence = (
-            self.steady.divergence_lambda(rolling=False),
-            self.steady.divergence_lambda(rolling=True),
-        )
+        # With roll inertia the roll rate cannot follow the twist instantly, so the torsion sees
+        # p held: the rig diverges where the held wing does, whether it rolls or not. (The paper's
+        # zero-inertia wing rolling freely would be statically stable up to a higher lambda.)
+        lam_d = self.steady.divergence_lambda(rolling=False)
+        self.lambda_divergence = (lam_d, lam_d)
         self.sensor = R30AChannel(twin.r30a, seed)
         par = np.zeros(rl.N_PAR)
         par[rl.DX_C] = self.steady.lattice.dx * cfg.chord
