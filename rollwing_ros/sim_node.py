@@ -283,7 +283,9 @@ class SimNode(Node):
 
 def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
     """The twin's loop: advance in chunks, publish, serve callbacks, pace to time_scale."""
-    chunk = 0.005
+    # One sensor period per wake-up in real time (samples leave as they are taken); longer chunks
+    # when faster than real time (fewer wake-ups, same physics).
+    chunk = node.rig.sensor.period
     wall0 = time.monotonic()
     sim0 = node.rig.time
     next_diag = wall0
@@ -292,8 +294,7 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
     rate = 0.0
     while rclpy.ok():
         scale = node.time_scale
-        # Longer chunks when faster than real time: fewer wake-ups, same physics.
-        node.publish_chunk(chunk * (4.0 if scale == 0.0 else min(max(scale, 1.0), 20.0)))
+        node.publish_chunk(max(chunk, 0.02) if scale == 0.0 else chunk * min(max(scale, 1.0), 20.0))
         now = time.monotonic()
         if now >= next_spin:
             # Serve one pending command, service or parameter request. Building the wait set
