@@ -15,22 +15,18 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 import time
-from pathlib import Path
 
 import numpy as np
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rollwing_msgs.msg import R30AChannel, TunnelCommand
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
-from graph import Graph  # noqa: E402
-from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
-
-from rollwing_msgs.msg import R30AChannel, TunnelCommand  # noqa: E402
-from rollwing_ros.aeroelastic.config import load_config  # noqa: E402
-from rollwing_ros.launcher import NodeProcess  # noqa: E402
-from rollwing_ros.rig.rig import Rig  # noqa: E402
-from rollwing_ros.rig.tunnel import TunnelModel  # noqa: E402
-from rollwing_ros.rig.twin_config import twin_from_dict  # noqa: E402
+from rollwing_ros.aeroelastic.config import load_config
+from rollwing_ros.launcher import NodeProcess
+from rollwing_ros.participant import Graph
+from rollwing_ros.rig.rig import Rig
+from rollwing_ros.rig.tunnel import TunnelModel
+from rollwing_ros.rig.twin_config import twin_from_dict
 
 DOMAIN = 1 + os.getpid() % 100
 

@@ -8,11 +8,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from graph import Graph, fresh_domain_id
 
 from rollwing_ros.aeroelastic.config import load_config
 from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
 from rollwing_ros.launcher import NodeProcess
+from rollwing_ros.participant import Graph, fresh_domain_id
 from rollwing_ros.rig.rig import calibrated_friction
 from rollwing_ros.rig.twin_config import twin_from_dict
 

@@ -1,4 +1,4 @@
-"""A test-side ROS 2 participant in its own context and domain (real rclpy, real DDS)."""
+"""A ROS 2 participant for tests, benchmarks and scripts in its own context and domain (real rclpy, real DDS)."""
 
 from __future__ import annotations
 
