@@ -19,7 +19,10 @@ pi - phi). The conditioner tracks the unwrapped angle with an alpha-beta filter:
 phi + p T, picks the candidate of the inverse characteristic (either branch, any turn) nearest the
 prediction, and corrects angle and rate with critically damped fading-memory gains
 alpha = 1 - theta^2, beta = (1 - theta)^2, theta = exp(-2 pi f_b T) for a bandwidth f_b. It
-has no steady error on a constant roll rate. Angles are REP 103 (positive right wing down).
+has no steady error on a constant roll rate. Within about 14 deg of the characteristic's extremes
+(|sin phi| > 0.97) the output is flat, noise swamps the angle and the two branches meet, so a slow
+wing could be tracked onto the mirror branch and its rate sign flipped: there the tracker coasts
+on its prediction. Angles are REP 103 (positive right wing down).
 """
 
 from __future__ import annotations
@@ -35,6 +38,9 @@ from numpy.typing import NDArray
 STATUS_OK = 0
 STATUS_OUT_OF_LINEAR_RANGE = 1
 STATUS_SATURATED = 2
+
+#: |sin(phi)| above which the tracker coasts (within about 14 deg of the extremes at +-90 deg).
+DEAD_ZONE = 0.97
 
 
 def characteristic(phi: NDArray[np.floating[Any]] | float) -> Any:
@@ -70,7 +76,9 @@ def _track(
     two_pi = 2.0 * math.pi
     for i in range(base.shape[0]):
         predicted = angle + rate * period
-        if saturated[i]:
+        if saturated[i] or abs(math.sin(base[i])) > DEAD_ZONE:
+            # Saturated, or near an extreme of the characteristic, where one channel cannot tell
+            # phi from pi - phi (nor the direction of motion): coast on the prediction.
             angle = predicted
         else:
             best = predicted

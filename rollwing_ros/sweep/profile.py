@@ -1,0 +1,136 @@
+"""Ramp profiles (YAML in scripts/profiles/): the tunnel speeds up and then down, with settle rules.
+
+Schema (units stated on every dimensional value)::
+
+    name: r0_flexible
+    eta_te: {value: 5.0, unit: deg}
+    gearing_ratio: 0.0                 # r = eta_le / eta_te
+    spring_locked: false
+    up: {start: 4.0, stop: 30.0, step: 0.5}     # m/s
+    down: {start: 30.0, stop: 3.0, step: 0.5}   # m/s
+    settle: {tolerance: 0.02, window: 2.0, dwell: 2.0, max_wait: 30.0, speed_tolerance: 0.05}
+    stuck_threshold: 0.05              # rad/s: |mean roll rate| below this counts as stuck
+    repeats: 1
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from rollwing_ros.aeroelastic.units import to_si
+
+PROFILE_DIR = Path(__file__).resolve().parents[2] / "scripts" / "profiles"
+
+
+class ProfileError(ValueError):
+    """A ramp profile that cannot be run; the message names the file and the problem."""
+
+
+@dataclass(frozen=True)
+class SettleRule:
+    """When a point is steady: after ``dwell`` s at speed, the roll rate over the last ``window`` s
+    has a standard deviation and a drift (difference of the window's halves) below ``tolerance``
+    (rad/s); a point that is not steady after ``max_wait`` s is taken as it is and flagged."""
+
+    tolerance: float = 0.02
+    window: float = 2.0
+    dwell: float = 2.0
+    max_wait: float = 30.0
+    speed_tolerance: float = 0.05
+
+
+@dataclass(frozen=True)
+class RampProfile:
+    """A whole tunnel test of one control-surface setting."""
+
+    name: str
+    eta_te: float
+    gearing_ratio: float
+    spring_locked: bool
+    up: tuple[float, ...]
+    down: tuple[float, ...]
+    settle: SettleRule
+    stuck_threshold: float
+    repeats: int
+
+    @property
+    def eta_le(self) -> float:
+        return self.gearing_ratio * self.eta_te
+
+    def points(self) -> list[tuple[int, float]]:
+        """(branch, speed) in order: 0 rising, 1 falling, repeated."""
+        one = [(0, u) for u in self.up] + [(1, u) for u in self.down]
+        return one * self.repeats
+
+
+def _speeds(d: Any, what: str) -> tuple[float, ...]:
+    if isinstance(d, list):
+        vals = [float(v) for v in d]
+    elif isinstance(d, dict):
+        start, stop, step = (to_si(d[k], ("m/s",)) for k in ("start", "stop", "step"))
+        if step <= 0.0:
+            raise ProfileError(f"{what}.step must be positive (got {step})")
+        n = int(math.floor(abs(stop - start) / step + 1e-9))
+        sign = 1.0 if stop >= start else -1.0
+        vals = [start + sign * step * i for i in range(n + 1)]
+    else:
+        raise ProfileError(f"{what} must be a list of speeds or {{start, stop, step}}")
+    if not vals:
+        raise ProfileError(f"{what} has no speeds")
+    for v in vals:
+        if not (math.isfinite(v) and 0.0 <= v <= 100.0):
+            raise ProfileError(f"{what}: speed {v} m/s is outside 0..100 m/s")
+    return tuple(float(np.round(v, 6)) for v in vals)
+
+
+def load_profile(path: str | Path) -> RampProfile:
+    """Load and validate a ramp profile; a bare name is looked up in scripts/profiles/.
+
+    Raises:
+        ProfileError: naming the file and what is wrong.
+    """
+    p = Path(path)
+    if p.suffix == "" and p.parent == Path("."):
+        p = PROFILE_DIR / f"{p.name}.yaml"
+    try:
+        raw = yaml.safe_load(p.read_text())
+    except OSError as err:
+        raise ProfileError(f"{p}: cannot read: {err.strerror}") from err
+    except yaml.YAMLError as err:
+        raise ProfileError(f"{p}: not valid YAML: {err}") from err
+    if not isinstance(raw, dict):
+        raise ProfileError(f"{p}: expected a mapping at the top level")
+    try:
+        s = raw.get("settle", {}) or {}
+        settle = SettleRule(**{k: float(v) for k, v in s.items()})
+        for k, v in settle.__dict__.items():
+            if not (math.isfinite(v) and v > 0.0):
+                raise ProfileError(f"settle.{k} must be positive (got {v})")
+        prof = RampProfile(
+            name=str(raw.get("name", p.stem)),
+            eta_te=to_si(raw.get("eta_te", {"value": 5.0, "unit": "deg"}), ("rad", "deg")),
+            gearing_ratio=float(raw.get("gearing_ratio", 0.0)),
+            spring_locked=bool(raw.get("spring_locked", False)),
+            up=_speeds(raw["up"], "up"),
+            down=_speeds(raw["down"], "down"),
+            settle=settle,
+            stuck_threshold=float(raw.get("stuck_threshold", 0.05)),
+            repeats=int(raw.get("repeats", 1)),
+        )
+    except ProfileError as err:
+        raise ProfileError(f"{p}: {err}") from err
+    except (KeyError, TypeError, ValueError) as err:
+        raise ProfileError(f"{p}: {type(err).__name__}: {err}") from err
+    if prof.repeats < 1:
+        raise ProfileError(f"{p}: repeats must be >= 1 (got {prof.repeats})")
+    if not (math.isfinite(prof.eta_te) and abs(prof.eta_te) <= math.radians(45.0)):
+        raise ProfileError(f"{p}: eta_te must lie within +-45 deg")
+    if not math.isfinite(prof.gearing_ratio):
+        raise ProfileError(f"{p}: gearing_ratio must be finite")
+    return prof

@@ -1,0 +1,225 @@
+"""The sweep controller: ``python -m rollwing_ros.sweep_node --ros-args -p profile:=r0_flexible``.
+
+Ramps the tunnel up and then down through the profile's speeds (rollwing_ros.sweep.profile), sets
+the surfaces and the spring, judges from the R30A channel when each point is steady, and publishes
+
+    /sweep/status  rollwing_msgs/SweepStatus  (reliable, at every R30A window check)
+    /sweep/result  rollwing_msgs/SweepResult  (reliable, transient local: latched)
+
+Its clock is the R30A stamps, so it runs unchanged in real time and in the twin's sim time.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from collections import deque
+
+import rclpy
+from rclpy._rclpy_pybind11 import RCLError
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy, qos_profile_sensor_data
+from rollwing_msgs.msg import (
+    R30AChannel,
+    SurfaceCommand,
+    SweepPoint,
+    SweepResult,
+    SweepStatus,
+    TunnelCommand,
+    TunnelState,
+)
+from std_srvs.srv import SetBool
+
+from rollwing_ros.sweep.analysis import SteadyPoint, is_steady, summarise
+from rollwing_ros.sweep.profile import ProfileError, RampProfile, load_profile
+
+RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(
+    depth=1,
+    reliability=QoSReliabilityPolicy.RELIABLE,
+    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+)
+
+
+def _t(msg: R30AChannel | TunnelState) -> float:
+    return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+
+
+class SweepNode(Node):
+    """Runs one ramp profile against the twin (or the tunnel)."""
+
+    def __init__(self) -> None:
+        super().__init__("rollwing_sweep")
+        self.declare_parameter("profile", "r0_flexible")
+        self.declare_parameter("span", 0.1016)  # l, m: for p l / U in the points
+        self.profile: RampProfile = load_profile(self.get_parameter("profile").value)
+        self.span = float(self.get_parameter("span").value)
+        self.points = self.profile.points()
+        self.pub_tunnel = self.create_publisher(TunnelCommand, "tunnel/command", RELIABLE)
+        self.pub_surfaces = self.create_publisher(SurfaceCommand, "surfaces/command", RELIABLE)
+        self.pub_status = self.create_publisher(SweepStatus, "sweep/status", RELIABLE)
+        self.pub_result = self.create_publisher(SweepResult, "sweep/result", LATCHED)
+        self.create_subscription(
+            R30AChannel,
+            "r30a",
+            self.on_r30a,
+            QoSProfile(depth=200, reliability=QoSReliabilityPolicy.BEST_EFFORT),
+        )
+        self.create_subscription(
+            TunnelState, "tunnel/state", self.on_tunnel, qos_profile_sensor_data
+        )
+        self.lock_client = self.create_client(SetBool, "sim/lock_spring")
+        self.phase = "waiting for the rig"
+        self.index = -1
+        self.airspeed = math.nan
+        self.t_arrived = math.nan
+        self.t_point = math.nan
+        self.window: deque[tuple[float, float]] = deque()
+        self.results: list[SteadyPoint] = []
+        self.last_rate = math.nan
+        self.done = False
+        self.get_logger().info(f"profile '{self.profile.name}': {len(self.points)} points")
+
+    # -------------------------------------------------------------- inputs
+    def on_tunnel(self, msg: TunnelState) -> None:
+        self.airspeed = msg.airspeed
+
+    def on_r30a(self, msg: R30AChannel) -> None:
+        t = _t(msg)
+        if self.index < 0:
+            self.start()
+            self.next_point(t)
+            return
+        if self.done:
+            return
+        branch, target = self.points[self.index]
+        rule = self.profile.settle
+        if math.isnan(self.t_arrived):
+            if abs(self.airspeed - target) <= rule.speed_tolerance:
+                self.t_arrived = t
+                self.phase = "dwell"
+            return
+        if t < self.t_arrived + rule.dwell:
+            return
+        self.phase = "measuring"
+        self.window.append((t, msg.roll_rate))
+        while self.window and self.window[0][0] < t - rule.window:
+            self.window.popleft()
+        if t - self.window[0][0] < 0.95 * rule.window:
+            return
+        rates = [r for _, r in self.window]
+        steady = is_steady(rates, rule.tolerance)
+        self.last_rate = sum(rates) / len(rates)
+        if steady or t > self.t_arrived + rule.max_wait:
+            mean = self.last_rate
+            std = math.sqrt(sum((r - mean) ** 2 for r in rates) / len(rates))
+            self.results.append(
+                SteadyPoint(
+                    self.airspeed,
+                    mean,
+                    std,
+                    branch,
+                    abs(mean) < self.profile.stuck_threshold,
+                    t,
+                    steady,
+                )
+            )
+            self.publish_status(t, steady)
+            self.next_point(t)
+
+    # -------------------------------------------------------------- sequence
+    def start(self) -> None:
+        p = self.profile
+        self.pub_surfaces.publish(SurfaceCommand(eta_te=p.eta_te, eta_le=p.eta_le))
+        if self.lock_client.service_is_ready():
+            self.lock_client.call_async(SetBool.Request(data=p.spring_locked))
+        else:
+            self.get_logger().warning(
+                "no /sim/lock_spring service: set the spring by hand "
+                f"({'locked' if p.spring_locked else 'free'})"
+            )
+
+    def next_point(self, t: float) -> None:
+        self.index += 1
+        self.window.clear()
+        self.t_arrived = math.nan
+        if self.index >= len(self.points):
+            self.finish(t)
+            return
+        branch, target = self.points[self.index]
+        self.pub_tunnel.publish(TunnelCommand(airspeed_setpoint=target))
+        self.phase = "rising" if branch == 0 else "falling"
+        self.publish_status(t, False)
+
+    def finish(self, t: float) -> None:
+        self.done = True
+        self.phase = "done"
+        self.pub_tunnel.publish(TunnelCommand(airspeed_setpoint=0.0))
+        s = summarise(self.results)
+        r = SweepResult()
+        r.header.stamp.sec, r.header.stamp.nanosec = int(t), int((t % 1.0) * 1e9)
+        r.profile, r.eta_te, r.gearing_ratio = (
+            self.profile.name,
+            self.profile.eta_te,
+            self.profile.gearing_ratio,
+        )
+        r.spring_locked = self.profile.spring_locked
+        r.start_speed, r.stop_speed = s.start_speed, s.stop_speed
+        r.friction_band_rising, r.friction_band_falling = list(s.band_rising), list(s.band_falling)
+        r.reversal_speed_rising, r.reversal_speed_falling = s.reversal_rising, s.reversal_falling
+        for p in self.results:
+            sp = SweepPoint(
+                airspeed=p.airspeed,
+                roll_rate=p.roll_rate,
+                roll_rate_std=p.roll_rate_std,
+                roll_helix=p.roll_rate * self.span / p.airspeed if p.airspeed > 0 else 0.0,
+                branch=p.branch,
+                stuck=p.stuck,
+            )
+            sp.stamp.sec, sp.stamp.nanosec = int(p.stamp), int((p.stamp % 1.0) * 1e9)
+            r.points.append(sp)
+        self.pub_result.publish(r)
+        self.publish_status(t, True)
+        self.get_logger().info(
+            f"sweep done: start {s.start_speed:.2f} m/s, stop {s.stop_speed:.2f} m/s, reversal "
+            f"{s.reversal_rising:.2f} (rising) / {s.reversal_falling:.2f} (falling) m/s, friction band "
+            f"rising {s.band_rising}, falling {s.band_falling}"
+        )
+
+    def publish_status(self, t: float, steady: bool) -> None:
+        st = SweepStatus()
+        st.header.stamp.sec, st.header.stamp.nanosec = int(t), int((t % 1.0) * 1e9)
+        st.profile, st.phase = self.profile.name, self.phase
+        st.point_index, st.point_count = max(self.index, 0), len(self.points)
+        if 0 <= self.index < len(self.points):
+            st.branch, st.airspeed_setpoint = self.points[self.index][0], self.points[self.index][1]
+        st.airspeed = self.airspeed if math.isfinite(self.airspeed) else 0.0
+        st.roll_rate = self.last_rate if math.isfinite(self.last_rate) else 0.0
+        st.steady = steady
+        self.pub_status.publish(st)
+
+
+def main(argv: list[str] | None = None) -> int:
+    rclpy.init(args=argv if argv is not None else sys.argv)
+    try:
+        node = SweepNode()
+    except ProfileError as err:
+        print(f"rollwing_sweep: {err}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except RCLError:
+        if node.context.ok():
+            raise
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
