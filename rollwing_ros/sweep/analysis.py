@@ -11,6 +11,7 @@ Definitions (per branch, points in the order taken):
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass, field
 
@@ -73,7 +74,7 @@ def _branch(points: list[SteadyPoint], rising: bool) -> BranchSpeeds:
     rolling = [p for p in pts if not p.stuck]
     band = (NAN, NAN)
     reversal = NAN
-    for a, b in zip(rolling, rolling[1:], strict=False):
+    for a, b in itertools.pairwise(rolling):
         if a.roll_rate * b.roll_rate < 0.0:
             between = [
                 p.airspeed

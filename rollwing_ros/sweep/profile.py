@@ -76,7 +76,7 @@ def _speeds(d: Any, what: str) -> tuple[float, ...]:
         start, stop, step = (to_si(d[k], ("m/s",)) for k in ("start", "stop", "step"))
         if step <= 0.0:
             raise ProfileError(f"{what}.step must be positive (got {step})")
-        n = int(math.floor(abs(stop - start) / step + 1e-9))
+        n = math.floor(abs(stop - start) / step + 1e-9)
         sign = 1.0 if stop >= start else -1.0
         vals = [start + sign * step * i for i in range(n + 1)]
     else:

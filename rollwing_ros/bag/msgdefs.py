@@ -1,0 +1,106 @@
+"""Full ``ros2msg`` message definitions (with every dependency) for MCAP schemas, as rosbag2 writes.
+
+The .msg texts come from the installed interface packages: <prefix>/share/<pkg>/msg/<Type>.msg.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from functools import cache
+from pathlib import Path
+
+SEPARATOR = "=" * 80
+_PRIMITIVES = {
+    "bool",
+    "byte",
+    "char",
+    "float32",
+    "float64",
+    "int8",
+    "uint8",
+    "int16",
+    "uint16",
+    "int32",
+    "uint32",
+    "int64",
+    "uint64",
+    "string",
+    "wstring",
+}
+_FIELD = re.compile(r"^\s*([A-Za-z0-9_/]+)(\[[^\]]*\])?(<=\d+)?\s+[A-Za-z0-9_]+")
+
+
+class DefinitionError(LookupError):
+    """A message definition that cannot be found."""
+
+
+def share_dirs() -> list[Path]:
+    """Where interface packages install their share/ directories (the venv, then AMENT_PREFIX_PATH)."""
+    import os
+
+    dirs = [Path(sys.prefix) / "share"]
+    for p in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
+        if p:
+            dirs.append(Path(p) / "share")
+    return dirs
+
+
+@cache
+def msg_text(type_name: str) -> str:
+    """The .msg text of ``pkg/msg/Type`` (or ``pkg/Type``)."""
+    pkg, _, name = _split(type_name)
+    for d in share_dirs():
+        f = d / pkg / "msg" / f"{name}.msg"
+        if f.exists():
+            return f.read_text()
+    raise DefinitionError(f"no definition of {type_name} under {', '.join(map(str, share_dirs()))}")
+
+
+def _split(type_name: str) -> tuple[str, str, str]:
+    parts = type_name.split("/")
+    if len(parts) == 3:
+        return parts[0], parts[1], parts[2]
+    if len(parts) == 2:
+        return parts[0], "msg", parts[1]
+    raise DefinitionError(f"not a ROS type name: {type_name}")
+
+
+def dependencies(type_name: str) -> list[str]:
+    """The non-primitive field types of a message, as pkg/Type."""
+    pkg, _, _ = _split(type_name)
+    out = []
+    for line in msg_text(type_name).splitlines():
+        line = line.split("#", 1)[0].strip()
+        if not line or "=" in line.split()[1 if len(line.split()) > 1 else 0]:
+            continue
+        m = _FIELD.match(line)
+        if not m:
+            continue
+        t = m.group(1)
+        if t in _PRIMITIVES:
+            continue
+        if t == "Header":
+            t = "std_msgs/Header"
+        elif "/" not in t:
+            t = f"{pkg}/{t}"
+        out.append(t)
+    return out
+
+
+def full_definition(type_name: str) -> str:
+    """The message's text followed by each dependency (depth first, once), rosbag2 style."""
+    seen: list[str] = []
+
+    def walk(t: str) -> None:
+        for dep in dependencies(t):
+            key = "/".join(_split(dep)[::2])
+            if key not in seen:
+                seen.append(key)
+                walk(dep)
+
+    walk(type_name)
+    parts = [msg_text(type_name).rstrip("\n")]
+    for dep in seen:
+        parts.append(f"{SEPARATOR}\nMSG: {dep}\n{msg_text(dep).rstrip(chr(10))}")
+    return "\n".join(parts) + "\n"
