@@ -1,0 +1,108 @@
+"""Reading the twin's bags for analysis, robust to truncated or corrupted files.
+
+A sound bag is read with rosbags (AnyReader, fast CDR decoding). A bag that lost its summary (cut
+off by SIGKILL) or is damaged is read again sequentially with mcap's NonSeekingReader and
+mcap_ros2's decoder, up to its last complete record or the damage. Either way what could be read
+is returned, with a :class:`BagProblem` that names the file and what is wrong.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from mcap.exceptions import McapError
+from mcap.reader import NonSeekingReader, make_reader
+from mcap_ros2.decoder import DecoderFactory
+
+
+class BagError(RuntimeError):
+    """A bag that cannot be read at all."""
+
+
+@dataclass
+class BagProblem:
+    """What went wrong while reading (the messages before it were kept)."""
+
+    path: str
+    problem: str
+
+
+@dataclass
+class BagData:
+    """Decoded messages by topic, each as (log_time ns, message), and any problem met."""
+
+    path: Path
+    messages: dict[str, list[tuple[int, Any]]] = field(default_factory=dict)
+    problems: list[BagProblem] = field(default_factory=list)
+
+    def topic(self, name: str) -> list[tuple[int, Any]]:
+        return self.messages.get(name, [])
+
+
+def mcap_file(path: str | Path) -> Path:
+    """The .mcap of a bag given as its directory or as the file itself."""
+    p = Path(path)
+    if p.is_dir():
+        files = sorted(p.glob("*.mcap"))
+        if not files:
+            raise BagError(f"{p}: no .mcap file in this bag directory")
+        return files[0]
+    if not p.exists():
+        raise BagError(f"{p}: no such bag")
+    return p
+
+
+def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> BagData:
+    """Decode the messages of ``topics`` (all if None)."""
+    f = mcap_file(path)
+    data = BagData(f)
+    wanted = list(topics) if topics is not None else None
+    try:
+        _read_rosbags(f, data, wanted)
+    except Exception as err:
+        data.messages.clear()
+        data.problems.append(
+            BagProblem(
+                str(f),
+                f"no readable summary ({type(err).__name__}: {err}); read sequentially instead",
+            )
+        )
+        try:
+            _read(f, data, wanted, seeking=False)
+        except Exception as err2:
+            n = sum(len(v) for v in data.messages.values())
+            data.problems.append(
+                BagProblem(str(f), f"unreadable after {n} messages: {type(err2).__name__}: {err2}")
+            )
+    return data
+
+
+def _read_rosbags(path: Path, data: BagData, wanted: list[str] | None) -> None:
+    from rosbags.highlevel import AnyReader
+
+    with AnyReader([path]) as reader:
+        conns = [c for c in reader.connections if wanted is None or c.topic in wanted]
+        for conn, log_time, raw in reader.messages(connections=conns):
+            data.messages.setdefault(conn.topic, []).append(
+                (log_time, reader.deserialize(raw, conn.msgtype))
+            )
+
+
+def _iter(f: Any, wanted: list[str] | None, seeking: bool) -> Iterator[Any]:
+    if seeking:
+        reader = make_reader(f, decoder_factories=[DecoderFactory()])
+        if reader.get_summary() is None:
+            raise McapError("no summary section")
+        yield from reader.iter_decoded_messages(topics=wanted, log_time_order=True)
+    else:
+        reader = NonSeekingReader(f, decoder_factories=[DecoderFactory()])
+        yield from reader.iter_decoded_messages(topics=wanted)
+
+
+def _read(path: Path, data: BagData, wanted: list[str] | None, seeking: bool) -> None:
+    with open(path, "rb") as f:
+        for _schema, channel, message, decoded in _iter(f, wanted, seeking):
+            data.messages.setdefault(channel.topic, []).append((message.log_time, decoded))
