@@ -96,9 +96,12 @@ def run(profile: str, bag_dir: Path, r30a_rate: float, timeout: float, quiet: bo
             if not g.spin_until(recorder_ready, 30.0):
                 raise ExperimentFailed("the recorder did not subscribe to the twin within 30 s")
             sweep.start()
-            if not g.spin_until(
-                lambda: (check(), g.node.count_publishers("/sweep/status") >= 1)[1], 30.0
-            ):
+
+            def sweep_ready() -> bool:
+                check()
+                return g.node.count_publishers("/sweep/status") >= 1
+
+            if not g.spin_until(sweep_ready, 30.0):
                 raise ExperimentFailed("the sweep controller did not come up within 30 s")
             g.spin_for(1.0)  # let the recorder discover the sweep topics before the twin speeds up
             set_time_scale(g, 0.0)
