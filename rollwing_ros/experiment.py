@@ -38,7 +38,8 @@ class ExperimentFailed(RuntimeError):
     """A process of the experiment failed; the message says which and why."""
 
 
-def run(profile: str, bag_dir: Path, r30a_rate: float, timeout: float, quiet: bool = False) -> Path:
+def run(profile: str, bag_dir: Path, r30a_rate: float, timeout: float, quiet: bool = False,
+        sim_params: list[str] | None = None) -> Path:
     """Run one profile; returns the bag directory."""
     from rollwing_msgs.msg import SweepResult, SweepStatus
 
@@ -165,6 +166,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--bags", type=Path, default=REPO / "bags", help="directory for bags")
     ap.add_argument("--r30a-rate", type=float, default=1000.0, help="R30A sample rate, Hz")
     ap.add_argument("--timeout", type=float, default=600.0, help="give up after this many seconds")
+    ap.add_argument("--sim-param", action="append", default=[], metavar="NAME:=VALUE",
+                    help="a parameter for the sim node (repeatable), e.g. state_rate:=20.0")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:
@@ -176,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
     bag = args.bags / name
     t0 = time.monotonic()
     try:
-        run(args.profile, bag, args.r30a_rate, args.timeout, args.quiet)
+        run(args.profile, bag, args.r30a_rate, args.timeout, args.quiet, args.sim_param)
     except ExperimentFailed as err:
         print(f"\nexperiment failed: {err}", file=sys.stderr)
         return 1
