@@ -23,7 +23,7 @@ from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
 
 from rollwing_ros import compare
 from rollwing_ros.launcher import NodeProcess
-from rollwing_ros.participant import Graph
+from rollwing_ros.participant import Graph, fresh_domain_id
 from rollwing_ros.sweep.profile import ProfileError, load_profile
 
 REPO = Path(__file__).resolve().parent.parent
@@ -38,13 +38,19 @@ class ExperimentFailed(RuntimeError):
     """A process of the experiment failed; the message says which and why."""
 
 
-def run(profile: str, bag_dir: Path, r30a_rate: float, timeout: float, quiet: bool = False,
-        sim_params: list[str] | None = None) -> Path:
+def run(
+    profile: str,
+    bag_dir: Path,
+    r30a_rate: float,
+    timeout: float,
+    quiet: bool = False,
+    sim_params: list[str] | None = None,
+) -> Path:
     """Run one profile; returns the bag directory."""
     from rollwing_msgs.msg import SweepResult, SweepStatus
 
     prof = load_profile(profile)
-    domain = int(os.environ.get("ROLLWING_DOMAIN_ID", 1 + os.getpid() % 100))
+    domain = int(os.environ.get("ROLLWING_DOMAIN_ID", 0)) or fresh_domain_id()
     logs = bag_dir.parent / f".{bag_dir.name}_logs"
     logs.mkdir(parents=True, exist_ok=True)
     sim = NodeProcess(
@@ -57,6 +63,7 @@ def run(profile: str, bag_dir: Path, r30a_rate: float, timeout: float, quiet: bo
             "time_scale:=1.0",
             "-p",
             f"r30a.sample_rate:={r30a_rate}",
+            *[a for p in sim_params or [] for a in ("-p", p)],
         ],
         domain_id=domain,
         log_path=str(logs / "sim.log"),
@@ -166,8 +173,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--bags", type=Path, default=REPO / "bags", help="directory for bags")
     ap.add_argument("--r30a-rate", type=float, default=1000.0, help="R30A sample rate, Hz")
     ap.add_argument("--timeout", type=float, default=600.0, help="give up after this many seconds")
-    ap.add_argument("--sim-param", action="append", default=[], metavar="NAME:=VALUE",
-                    help="a parameter for the sim node (repeatable), e.g. state_rate:=20.0")
+    ap.add_argument(
+        "--sim-param",
+        action="append",
+        default=[],
+        metavar="NAME:=VALUE",
+        help="a parameter for the sim node (repeatable), e.g. state_rate:=20.0",
+    )
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:

@@ -57,6 +57,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--loop", action="store_true")
     ap.add_argument("--topics", nargs="*", help="only these topics")
     ap.add_argument(
+        "--duration",
+        type=float,
+        default=0.0,
+        help="play only this many seconds of the bag (0: all)",
+    )
+    ap.add_argument(
         "--clock",
         type=float,
         nargs="?",
@@ -118,6 +124,8 @@ def main(argv: list[str] | None = None) -> int:
                         continue
                     if wall0 is None:
                         wall0, bag0 = time.monotonic(), message.log_time
+                    if args.duration > 0.0 and message.log_time - bag0 > args.duration * 1e9:
+                        break
                     target = wall0 + (message.log_time - bag0) * 1e-9 / args.rate
                     delay = target - time.monotonic()
                     if delay > 0.0:

@@ -79,23 +79,38 @@ class SweepNode(Node):
         self.results: list[SteadyPoint] = []
         self.last_rate = math.nan
         self.done = False
+        self.setpoint_seen = math.nan
+        self.t_sent = math.nan
         self.get_logger().info(f"profile '{self.profile.name}': {len(self.points)} points")
 
     # -------------------------------------------------------------- inputs
     def on_tunnel(self, msg: TunnelState) -> None:
         self.airspeed = msg.airspeed
+        self.setpoint_seen = msg.airspeed_setpoint
 
     def on_r30a(self, msg: R30AChannel) -> None:
         t = _t(msg)
         if self.index < 0:
-            self.start()
-            self.next_point(t)
+            # Commands are volatile: start only once the rig listens to them.
+            if (
+                self.pub_tunnel.get_subscription_count()
+                and self.pub_surfaces.get_subscription_count()
+            ):
+                self.start()
+                self.next_point(t)
             return
         if self.done:
             return
         branch, target = self.points[self.index]
         rule = self.profile.settle
         if math.isnan(self.t_arrived):
+            if self.setpoint_seen != target and t > self.t_sent + 0.5:
+                # The tunnel has not taken the setpoint (lost, or the rig restarted): send it again.
+                self.pub_tunnel.publish(TunnelCommand(airspeed_setpoint=target))
+                self.pub_surfaces.publish(
+                    SurfaceCommand(eta_te=self.profile.eta_te, eta_le=self.profile.eta_le)
+                )
+                self.t_sent = t
             if abs(self.airspeed - target) <= rule.speed_tolerance:
                 self.t_arrived = t
                 self.phase = "dwell"
@@ -149,6 +164,7 @@ class SweepNode(Node):
             return
         branch, target = self.points[self.index]
         self.pub_tunnel.publish(TunnelCommand(airspeed_setpoint=target))
+        self.t_sent = t
         self.phase = "rising" if branch == 0 else "falling"
         self.publish_status(t, False)
 

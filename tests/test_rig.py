@@ -150,3 +150,17 @@ def test_divergence_holds_state_without_nan(cfg) -> None:
     rig.set_airspeed(1.0)
     rig.advance(30.0)
     assert rig.state().regime != REGIME_DIVERGED
+
+
+def test_r30a_rate_decays_when_the_wing_stops_near_an_extreme() -> None:
+    """A wing that slows down and stops at 85 deg (inside the characteristic's flat zone)."""
+    ch = R30AChannel(R30AModel(), seed=5)
+    t = np.arange(1, 8001) * 1e-3
+    p0, stop = 2.0, 1.4835  # rad/s, rad (85 deg)
+    decel = p0**2 / (2 * stop)
+    t_stop = p0 / decel
+    phi = np.where(t < t_stop, p0 * t - 0.5 * decel * t**2, stop)
+    b = ch.sample_batch(t, phi)
+    assert abs(np.mean(b.roll_rate[-1000:])) < 0.05
+    # Within the flat zone one channel cannot tell 85 from 95 deg: the angle is in the zone.
+    assert abs(np.sin(b.angle[-1])) > 0.95

@@ -1,20 +1,20 @@
 """Reading the twin's bags for analysis, robust to truncated or corrupted files.
 
 A sound bag is read with rosbags (AnyReader, fast CDR decoding). A bag that lost its summary (cut
-off by SIGKILL) or is damaged is read again sequentially with mcap's NonSeekingReader and
+off by SIGKILL) or is damaged is read again sequentially with mcap's StreamReader and
 mcap_ros2's decoder, up to its last complete record or the damage. Either way what could be read
 is returned, with a :class:`BagProblem` that names the file and what is wrong.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from mcap.exceptions import McapError
-from mcap.reader import NonSeekingReader, make_reader
+from mcap.records import Channel, Message, Schema
+from mcap.stream_reader import StreamReader
 from mcap_ros2.decoder import DecoderFactory
 
 
@@ -71,7 +71,7 @@ def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> BagData:
             )
         )
         try:
-            _read(f, data, wanted, seeking=False)
+            _read_stream(f, data, wanted)
         except Exception as err2:
             n = sum(len(v) for v in data.messages.values())
             data.problems.append(
@@ -91,18 +91,25 @@ def _read_rosbags(path: Path, data: BagData, wanted: list[str] | None) -> None:
             )
 
 
-def _iter(f: Any, wanted: list[str] | None, seeking: bool) -> Iterator[Any]:
-    if seeking:
-        reader = make_reader(f, decoder_factories=[DecoderFactory()])
-        if reader.get_summary() is None:
-            raise McapError("no summary section")
-        yield from reader.iter_decoded_messages(topics=wanted, log_time_order=True)
-    else:
-        reader = NonSeekingReader(f, decoder_factories=[DecoderFactory()])
-        yield from reader.iter_decoded_messages(topics=wanted)
-
-
-def _read(path: Path, data: BagData, wanted: list[str] | None, seeking: bool) -> None:
+def _read_stream(path: Path, data: BagData, wanted: list[str] | None) -> None:
+    """Record by record (no summary needed); stops with an exception at the first damage."""
+    factory = DecoderFactory()
+    schemas: dict[int, Any] = {}
+    channels: dict[int, Any] = {}
+    decoders: dict[int, Any] = {}
     with open(path, "rb") as f:
-        for _schema, channel, message, decoded in _iter(f, wanted, seeking):
-            data.messages.setdefault(channel.topic, []).append((message.log_time, decoded))
+        for rec in StreamReader(f, skip_magic=False).records:
+            if isinstance(rec, Schema):
+                schemas[rec.id] = rec
+            elif isinstance(rec, Channel):
+                channels[rec.id] = rec
+            elif isinstance(rec, Message):
+                ch = channels[rec.channel_id]
+                if wanted is not None and ch.topic not in wanted:
+                    continue
+                dec = decoders.get(ch.id)
+                if dec is None:
+                    dec = decoders[ch.id] = factory.decoder_for(
+                        ch.message_encoding, schemas[ch.schema_id]
+                    )
+                data.messages.setdefault(ch.topic, []).append((rec.log_time, dec(rec.data)))

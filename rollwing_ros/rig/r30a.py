@@ -22,7 +22,8 @@ alpha = 1 - theta^2, beta = (1 - theta)^2, theta = exp(-2 pi f_b T) for a bandwi
 has no steady error on a constant roll rate. Within about 14 deg of the characteristic's extremes
 (|sin phi| > 0.97) the output is flat, noise swamps the angle and the two branches meet, so a slow
 wing could be tracked onto the mirror branch and its rate sign flipped: there the tracker coasts
-on its prediction. Angles are REP 103 (positive right wing down).
+on its prediction, until the prediction leaves the zone while the measurement stays (a wing that
+stopped there), when the measurement takes over again. Angles are REP 103 (positive right wing down).
 """
 
 from __future__ import annotations
@@ -41,6 +42,7 @@ STATUS_SATURATED = 2
 
 #: |sin(phi)| above which the tracker coasts (within about 14 deg of the extremes at +-90 deg).
 DEAD_ZONE = 0.97
+ZONE_HALF_WIDTH = math.acos(DEAD_ZONE)
 
 
 def characteristic(phi: NDArray[np.floating[Any]] | float) -> Any:
@@ -56,6 +58,12 @@ def inverse_characteristic(value: NDArray[np.floating[Any]] | float) -> Any:
     for _ in range(8):
         s = np.clip(s - (s + s**3 / 6.0 - v) / (1.0 + 0.5 * s * s), -1.0, 1.0)
     return np.arcsin(s)
+
+
+@njit(cache=True)
+def _wrap(x: float, period: float) -> float:
+    """x reduced to [-period/2, period/2]."""
+    return x - period * round(x / period)
 
 
 @njit(cache=True)
@@ -76,9 +84,23 @@ def _track(
     two_pi = 2.0 * math.pi
     for i in range(base.shape[0]):
         predicted = angle + rate * period
-        if saturated[i] or abs(math.sin(base[i])) > DEAD_ZONE:
+        in_zone = abs(math.sin(base[i])) > DEAD_ZONE
+        # Distance of the prediction from the nearest extreme of the characteristic.
+        from_extreme = abs(_wrap(predicted - 0.5 * math.pi, math.pi))
+        if in_zone and from_extreme > 2.0 * ZONE_HALF_WIDTH:
+            # The prediction has gone well past the flat zone but the wing has not left it: the
+            # wing slowed down or stopped there. Restart the track on the measurement, at rest.
+            rate = 0.0
+            mirror = math.pi - base[i]
+            near_base = abs(_wrap(angle - base[i], two_pi)) < abs(_wrap(angle - mirror, two_pi))
+            c = base[i] if near_base else mirror
+            angle = c + two_pi * round((angle - c) / two_pi)
+            predicted = angle
+        if saturated[i] or (in_zone and from_extreme <= 2.0 * ZONE_HALF_WIDTH):
             # Saturated, or near an extreme of the characteristic, where one channel cannot tell
-            # phi from pi - phi (nor the direction of motion): coast on the prediction.
+            # phi from pi - phi (nor the direction of motion): coast on the prediction. Once the
+            # prediction has left the dead zone but the measurement has not, the wing has slowed
+            # or stopped there, and the measurement corrects the track again.
             angle = predicted
         else:
             best = predicted
