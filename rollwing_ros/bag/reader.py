@@ -109,7 +109,8 @@ def _read_stream(path: Path, data: BagData, wanted: list[str] | None) -> None:
                     continue
                 dec = decoders.get(ch.id)
                 if dec is None:
-                    dec = decoders[ch.id] = factory.decoder_for(
-                        ch.message_encoding, schemas[ch.schema_id]
-                    )
+                    dec = factory.decoder_for(ch.message_encoding, schemas[ch.schema_id])
+                    if dec is None:
+                        raise ValueError(f"no decoder for {ch.topic} ({ch.message_encoding})")
+                    decoders[ch.id] = dec
                 data.messages.setdefault(ch.topic, []).append((rec.log_time, dec(rec.data)))
