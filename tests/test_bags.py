@@ -118,8 +118,13 @@ def test_truncated_bag_reports_and_keeps_what_it_could_read(tmp_path: Path) -> N
 def test_corrupted_bag_reports_the_file_and_problem(tmp_path: Path) -> None:
     src = BAGS[1] / f"{BAGS[1].name}_0.mcap"
     bad = tmp_path / "bad.mcap"
+    from mcap.reader import make_reader
+
+    with open(src, "rb") as f:
+        chunks = make_reader(f).get_summary().chunk_indexes
+    target = chunks[len(chunks) // 3]  # damage the compressed data of a chunk a third of the way in
     data = bytearray(src.read_bytes())
-    mid = len(data) // 3
+    mid = target.chunk_start_offset + 200
     data[mid : mid + 4096] = b"\xff" * 4096
     bad.write_bytes(bytes(data))
     d = read_bag(bad, ["/tunnel/state"])

@@ -80,6 +80,13 @@ def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> BagData:
     return data
 
 
+def _check_integrity(path: Path) -> None:
+    """Walk every record with CRC checks (chunks decompressed): damage raises here, not as garbage."""
+    with open(path, "rb") as f:
+        for _ in StreamReader(f, validate_crcs=True).records:
+            pass
+
+
 def _read_rosbags(path: Path, data: BagData, wanted: list[str] | None) -> None:
     from rosbags.highlevel import AnyReader
 
@@ -98,7 +105,7 @@ def _read_stream(path: Path, data: BagData, wanted: list[str] | None) -> None:
     channels: dict[int, Any] = {}
     decoders: dict[int, Any] = {}
     with open(path, "rb") as f:
-        for rec in StreamReader(f, skip_magic=False).records:
+        for rec in StreamReader(f, skip_magic=False, validate_crcs=True).records:
             if isinstance(rec, Schema):
                 schemas[rec.id] = rec
             elif isinstance(rec, Channel):
