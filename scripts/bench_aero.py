@@ -315,6 +315,29 @@ def bench_step(model: VortexLattice, batches: int, per_batch: int) -> None:
     )
     print(f"    agreement with Marcher.step after 50 steps: max |diff| / max |g| = {err:.1e}")
 
+    # The step the twin takes: the same Eq. 9 with all 1200 unknowns, keeping only the
+    # projections of Gamma the loads and the wake need (FullOrderStepper, compiled).
+    from rollwing_ros.aeroelastic.stepping import FullOrderStepper
+
+    fo = FullOrderStepper(model, 0.25)
+    for _ in range(200):
+        fo.predict(0.1, 0.0)
+        fo.commit(0.0, 0.0)
+    proj: list[float] = []
+    for _ in range(batches):
+        tb = pc()
+        for _ in range(per_batch):
+            fo.predict(0.1, 0.0)
+            fo.commit(0.0, 0.0)
+        proj.append((pc() - tb) / per_batch)
+    pmed = float(np.median(proj))
+    verdict = "meets" if pmed <= STEP_TARGET_S else "MISSES"
+    print(
+        f"  projected full-order step (FullOrderStepper predict + commit, batch means):"
+        f" {summary(proj)}; median / dt = {pmed / dt:.3f}; {verdict} the target;"
+        f" {med / pmed:.0f}x faster than Marcher.step"
+    )
+
 
 def bench_steady(reps: int) -> tuple[list[float], float, list[float], float]:
     header(

@@ -40,16 +40,14 @@ def kernel_matrix(lat: Lattice) -> FloatArray:
     if lat.two_d:
         return point_vortex_downwash(xc[:, None], xv[None, :]).reshape(lat.km, 1, lat.kmm)
     ya, yb = lat.y_edges[:-1], lat.y_edges[1:]
-    ym = lat.y_mid
-    k = horseshoe_with_image(
-        xc[None, :, None, None],
-        ym[:, None, None, None],
-        xv[None, None, None, :],
-        ya[None, None, :, None],
-        yb[None, None, :, None],
-        lat.images,
-    )
-    return k.reshape(lat.n_wing, lat.kn, lat.kmm)
+    out = np.empty((lat.kn, lat.km, lat.kn, lat.kmm))
+    # One collocation strip at a time: the temporaries stay small (whole-lattice broadcasting
+    # spends most of its time allocating memory for large lattices).
+    for n, ym in enumerate(lat.y_mid):
+        out[n] = horseshoe_with_image(
+            xc[:, None, None], ym, xv[None, None, :], ya[None, :, None], yb[None, :, None], lat.images
+        )
+    return out.reshape(lat.n_wing, lat.kn, lat.kmm)
 
 
 def transfer_matrix(lat: Lattice) -> FloatArray:
