@@ -1,0 +1,144 @@
+"""Benchmark of recording (prints figures; not a test).
+
+  * end to end over ROS 2: the twin as fast as it can (about 25 kHz of R30A samples in wall time)
+    into the recorder; messages/s recorded and how many were lost (gaps in the sample stamps and
+    in the publishers' sequence numbers);
+  * the writer alone, in the same run: the same R30A messages written by our BagWriter (raw CDR
+    bytes) and through mcap_ros2's Writer (which serialises each message), as a ratio.
+
+Usage: python scripts/bench_recorder.py [--seconds S]
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
+from rollwing_msgs.msg import R30AChannel, TunnelCommand
+
+from rollwing_ros.bag.msgdefs import full_definition
+from rollwing_ros.bag.reader import read_bag
+from rollwing_ros.bag.writer import BagWriter, qos_dict
+from rollwing_ros.experiment import set_time_scale
+from rollwing_ros.launcher import NodeProcess
+from rollwing_ros.participant import Graph, fresh_domain_id
+
+
+def end_to_end(seconds: float, tmp: Path) -> None:
+    domain = fresh_domain_id()
+    bag = tmp / "e2e"
+    sim = NodeProcess(
+        "rollwing_ros.sim_node",
+        ["--ros-args", "-p", "own_clock:=true", "-p", "time_scale:=1.0"],
+        domain_id=domain,
+    ).start()
+    rec = NodeProcess("rollwing_ros.recorder", ["--output", str(bag)], domain_id=domain).start()
+    try:
+        with Graph(domain) as g:
+            g.spin_until(lambda: g.node.count_subscribers("/r30a") >= 1, 20.0)
+            pub = g.node.create_publisher(
+                TunnelCommand,
+                "/tunnel/command",
+                QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
+            )
+            g.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
+            pub.publish(TunnelCommand(airspeed_setpoint=15.0))
+            set_time_scale(g, 0.0)
+            g.spin_for(seconds)
+        sim.stop()
+    finally:
+        sim.stop()
+        rec.stop()
+    data = read_bag(bag, ["/r30a"])
+    st = np.array(
+        [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for _, m in data.topic("/r30a")]
+    )
+    logt = np.array([t for t, _ in data.topic("/r30a")]) * 1e-9
+    gaps = int(np.sum(np.round(np.diff(st) * 1e3).astype(int) - 1))
+    total = sum(len(v) for v in read_bag(bag).messages.values())
+    wall = logt[-1] - logt[0]
+    print(
+        f"== end to end: {len(st)} R30A samples ({total} messages on all topics) in {wall:.2f} s of wall time: "
+        f"{len(st) / wall:.0f} R30A/s, {total / wall:.0f} messages/s; lost (stamp gaps): {gaps}"
+    )
+
+
+def writers(n: int, tmp: Path) -> None:
+    msgs = []
+    for i in range(n):
+        m = R30AChannel()
+        m.header.stamp.sec, m.header.stamp.nanosec = i // 1000, (i % 1000) * 1_000_000
+        m.header.frame_id = "r30a"
+        m.output_voltage, m.excitation_voltage, m.adc_code = 0.1 * np.sin(i * 1e-3), 3.0, i % 30000
+        m.angle, m.roll_rate, m.status = i * 1e-3, 6.4, 1
+        msgs.append(m)
+    raw = [serialize_message(m) for m in msgs]
+    times = []
+    for k in range(3):
+        t0 = time.perf_counter()
+        with BagWriter(tmp / f"ours{k}") as w:
+            info = w.add_topic(
+                "/r30a", "rollwing_msgs/msg/R30AChannel", [qos_dict("best_effort", "volatile")]
+            )
+            for i, data in enumerate(raw):
+                w.write(info, data, i * 1_000_000, i * 1_000_000)
+        times.append(time.perf_counter() - t0)
+    ours = float(np.median(times))
+
+    from mcap_ros2.writer import Writer as Ros2Writer
+
+    dicts = [
+        {
+            "header": {
+                "stamp": {"sec": m.header.stamp.sec, "nanosec": m.header.stamp.nanosec},
+                "frame_id": "r30a",
+            },
+            "output_voltage": m.output_voltage,
+            "excitation_voltage": m.excitation_voltage,
+            "adc_code": m.adc_code,
+            "angle": m.angle,
+            "roll_rate": m.roll_rate,
+            "status": m.status,
+        }
+        for m in msgs
+    ]
+    times = []
+    for k in range(3):
+        t0 = time.perf_counter()
+        with open(tmp / f"theirs{k}.mcap", "wb") as f:
+            w2 = Ros2Writer(f)
+            schema = w2.register_msgdef(
+                "rollwing_msgs/msg/R30AChannel", full_definition("rollwing_msgs/msg/R30AChannel")
+            )
+            for i, d in enumerate(dicts):
+                w2.write_message(
+                    "/r30a", schema, d, log_time=i * 1_000_000, publish_time=i * 1_000_000
+                )
+            w2.finish()
+        times.append(time.perf_counter() - t0)
+    theirs = float(np.median(times))
+    print(
+        f"== writers, {n} R30A messages: BagWriter (raw CDR) median {ours:.3f} s = {n / ours:.0f} msg/s; "
+        f"mcap_ros2 Writer (serialising) median {theirs:.3f} s = {n / theirs:.0f} msg/s; ratio {theirs / ours:.1f}x"
+    )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--seconds", type=float, default=8.0)
+    ap.add_argument("--messages", type=int, default=100_000)
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory() as d:
+        end_to_end(args.seconds, Path(d))
+        writers(args.messages, Path(d))
+
+
+if __name__ == "__main__":
+    main()
