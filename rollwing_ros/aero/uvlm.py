@@ -45,7 +45,12 @@ def kernel_matrix(lat: Lattice) -> FloatArray:
     # spends most of its time allocating memory for large lattices).
     for n, ym in enumerate(lat.y_mid):
         out[n] = horseshoe_with_image(
-            xc[:, None, None], ym, xv[None, None, :], ya[None, :, None], yb[None, :, None], lat.images
+            xc[:, None, None],
+            ym,
+            xv[None, None, :],
+            ya[None, :, None],
+            yb[None, :, None],
+            lat.images,
         )
     return out.reshape(lat.n_wing, lat.kn, lat.kmm)
 
