@@ -19,19 +19,15 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy
+from rclpy.qos import QoSProfile
 
 from rollwing_ros import compare
 from rollwing_ros.launcher import NodeProcess
+from rollwing_ros.nodes import qos
 from rollwing_ros.participant import Graph, fresh_domain_id
 from rollwing_ros.sweep.profile import ProfileError, load_profile
 
 REPO = Path(__file__).resolve().parent.parent
-LATCHED = QoSProfile(
-    depth=1,
-    reliability=QoSReliabilityPolicy.RELIABLE,
-    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
-)
 
 
 class ExperimentFailed(RuntimeError):
@@ -63,6 +59,8 @@ def run(
             "time_scale:=1.0",
             "-p",
             f"r30a.sample_rate:={r30a_rate}",
+            "-p",
+            "reliable_sensors:=true",
             *[a for p in sim_params or [] for a in ("-p", p)],
         ],
         domain_id=domain,
@@ -94,7 +92,7 @@ def run(
         sim.start()
         rec.start()
         with Graph(domain) as g:
-            results = g.collect(SweepResult, "/sweep/result", LATCHED)
+            results = g.collect(SweepResult, "/sweep/result", qos.LATCHED)
             status = g.collect(SweepStatus, "/sweep/status", QoSProfile(depth=50))
 
             def recorder_ready() -> bool:

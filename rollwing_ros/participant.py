@@ -30,6 +30,7 @@ class Graph:
         self.node = rclpy.create_node(f"test_graph_{domain_id}", context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
+        self._publishers: dict[str, Any] = {}
 
     def collect(
         self, msg_type: Any, topic: str, qos: QoSProfile = qos_profile_sensor_data
@@ -37,6 +38,16 @@ class Graph:
         out: list[Any] = []
         self.node.create_subscription(msg_type, topic, out.append, qos)
         return out
+
+    def send(self, topic: str, msg: Any, timeout: float = 10.0) -> None:
+        """Publish one command reliably, once a subscriber has matched (commands are volatile)."""
+        from rollwing_ros.nodes.qos import RELIABLE
+
+        pub = self._publishers.get(topic)
+        if pub is None:
+            pub = self._publishers[topic] = self.node.create_publisher(type(msg), topic, RELIABLE)
+        self.spin_until(lambda: pub.get_subscription_count() > 0, timeout)
+        pub.publish(msg)
 
     def spin_until(self, predicate: Callable[[], bool], timeout: float) -> bool:
         deadline = time.monotonic() + timeout

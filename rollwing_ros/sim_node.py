@@ -34,23 +34,15 @@ from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy, qos_profile_sensor_data
 from rollwing_msgs.msg import R30AChannel, SurfaceCommand, TunnelCommand, TunnelState, WingState
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import SetBool, Trigger
 
 from rollwing_ros.aeroelastic.config import ConfigError, load_config
-from rollwing_ros.nodes import rig_params
+from rollwing_ros.nodes import qos, rig_params
 from rollwing_ros.rig.rig import CommandRejected, Rig
 from rollwing_ros.rig.tunnel import TunnelModel
 from rollwing_ros.rig.twin_config import twin_from_dict
-
-COMMAND_QOS = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
-LATCHED_QOS = QoSProfile(
-    depth=1,
-    reliability=QoSReliabilityPolicy.RELIABLE,
-    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
-)
 
 
 def stamp(t: float) -> Time:
@@ -105,15 +97,14 @@ class SimNode(Node):
         self.published = 0
         self.origin = 0.0 if self.own_clock else time.time()
 
-        self.pub_r30a = self.create_publisher(R30AChannel, "r30a", qos_profile_sensor_data)
-        self.pub_tunnel = self.create_publisher(
-            TunnelState, "tunnel/state", qos_profile_sensor_data
-        )
-        self.pub_wing = self.create_publisher(WingState, "wing/state", qos_profile_sensor_data)
+        sensor_qos = qos.SENSOR_RELIABLE if node_values["reliable_sensors"] else qos.SENSOR
+        self.pub_r30a = self.create_publisher(R30AChannel, "r30a", sensor_qos)
+        self.pub_tunnel = self.create_publisher(TunnelState, "tunnel/state", qos.SENSOR)
+        self.pub_wing = self.create_publisher(WingState, "wing/state", sensor_qos)
         self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", 10)
         self.pub_clock = self.create_publisher(Clock, "clock", 10) if self.own_clock else None
-        self.create_subscription(TunnelCommand, "tunnel/command", self.on_tunnel, COMMAND_QOS)
-        self.create_subscription(SurfaceCommand, "surfaces/command", self.on_surfaces, COMMAND_QOS)
+        self.create_subscription(TunnelCommand, "tunnel/command", self.on_tunnel, qos.RELIABLE)
+        self.create_subscription(SurfaceCommand, "surfaces/command", self.on_surfaces, qos.RELIABLE)
         self.create_service(Trigger, "sim/reset", self.on_reset)
         self.create_service(SetBool, "sim/lock_spring", self.on_lock)
         self.add_on_set_parameters_callback(self.on_parameters)

@@ -19,7 +19,7 @@ import rclpy
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.qos import QoSDurabilityPolicy, QoSProfile, QoSReliabilityPolicy, qos_profile_sensor_data
+from rclpy.qos import QoSProfile, QoSReliabilityPolicy
 from rollwing_msgs.msg import (
     R30AChannel,
     SurfaceCommand,
@@ -31,15 +31,9 @@ from rollwing_msgs.msg import (
 )
 from std_srvs.srv import SetBool
 
+from rollwing_ros.nodes import qos
 from rollwing_ros.sweep.analysis import SteadyPoint, is_steady, summarise
 from rollwing_ros.sweep.profile import ProfileError, RampProfile, load_profile
-
-RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
-LATCHED = QoSProfile(
-    depth=1,
-    reliability=QoSReliabilityPolicy.RELIABLE,
-    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
-)
 
 
 def _t(msg: R30AChannel | TunnelState) -> float:
@@ -56,19 +50,17 @@ class SweepNode(Node):
         self.profile: RampProfile = load_profile(self.get_parameter("profile").value)
         self.span = float(self.get_parameter("span").value)
         self.points = self.profile.points()
-        self.pub_tunnel = self.create_publisher(TunnelCommand, "tunnel/command", RELIABLE)
-        self.pub_surfaces = self.create_publisher(SurfaceCommand, "surfaces/command", RELIABLE)
-        self.pub_status = self.create_publisher(SweepStatus, "sweep/status", RELIABLE)
-        self.pub_result = self.create_publisher(SweepResult, "sweep/result", LATCHED)
+        self.pub_tunnel = self.create_publisher(TunnelCommand, "tunnel/command", qos.RELIABLE)
+        self.pub_surfaces = self.create_publisher(SurfaceCommand, "surfaces/command", qos.RELIABLE)
+        self.pub_status = self.create_publisher(SweepStatus, "sweep/status", qos.RELIABLE)
+        self.pub_result = self.create_publisher(SweepResult, "sweep/result", qos.LATCHED)
         self.create_subscription(
             R30AChannel,
             "r30a",
             self.on_r30a,
             QoSProfile(depth=200, reliability=QoSReliabilityPolicy.BEST_EFFORT),
         )
-        self.create_subscription(
-            TunnelState, "tunnel/state", self.on_tunnel, qos_profile_sensor_data
-        )
+        self.create_subscription(TunnelState, "tunnel/state", self.on_tunnel, qos.SENSOR)
         self.lock_client = self.create_client(SetBool, "sim/lock_spring")
         self.phase = "waiting for the rig"
         self.index = -1

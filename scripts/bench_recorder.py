@@ -17,7 +17,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 from rollwing_msgs.msg import R30AChannel, TunnelCommand
 
@@ -41,13 +40,7 @@ def end_to_end(seconds: float, tmp: Path) -> None:
     try:
         with Graph(domain) as g:
             g.spin_until(lambda: g.node.count_subscribers("/r30a") >= 1, 20.0)
-            pub = g.node.create_publisher(
-                TunnelCommand,
-                "/tunnel/command",
-                QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
-            )
-            g.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
-            pub.publish(TunnelCommand(airspeed_setpoint=15.0))
+            g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=15.0))
             set_time_scale(g, 0.0)
             g.spin_for(seconds)
         sim.stop()

@@ -54,13 +54,7 @@ def run_node(
             g.node.create_subscription(R30AChannel, "/r30a", on_msg, qos)
             g.spin_until(lambda: len(arrivals) > 0, 20.0)
             first = time.monotonic() - t0
-            pub = g.node.create_publisher(
-                TunnelCommand,
-                "/tunnel/command",
-                QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
-            )
-            g.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
-            pub.publish(TunnelCommand(airspeed_setpoint=speed))
+            g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=speed))
             g.spin_for(2.0)
             arrivals.clear()
             stamps.clear()

@@ -24,7 +24,6 @@ def _stamp(m) -> float:
 
 
 def test_nothing_lost_at_1khz_for_60_s_of_sim_time(tmp_path: Path) -> None:
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
     from rollwing_msgs.msg import TunnelCommand
     from rosgraph_msgs.msg import Clock
 
@@ -32,7 +31,15 @@ def test_nothing_lost_at_1khz_for_60_s_of_sim_time(tmp_path: Path) -> None:
     bag = tmp_path / "lossless"
     sim = NodeProcess(
         "rollwing_ros.sim_node",
-        ["--ros-args", "-p", "own_clock:=true", "-p", "time_scale:=1.0"],
+        [
+            "--ros-args",
+            "-p",
+            "own_clock:=true",
+            "-p",
+            "time_scale:=1.0",
+            "-p",
+            "reliable_sensors:=true",
+        ],
         domain_id=domain,
         log_path=str(tmp_path / "sim.log"),
     ).start()
@@ -47,13 +54,7 @@ def test_nothing_lost_at_1khz_for_60_s_of_sim_time(tmp_path: Path) -> None:
             clock = g.collect(Clock, "/clock", 10)
             assert g.spin_until(lambda: g.node.count_subscribers("/r30a") >= 1, 20.0), rec.log()
             g.spin_for(1.0)
-            pub = g.node.create_publisher(
-                TunnelCommand,
-                "/tunnel/command",
-                QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
-            )
-            g.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
-            pub.publish(TunnelCommand(airspeed_setpoint=15.0))
+            g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=15.0))
             from rollwing_ros.experiment import set_time_scale
 
             set_time_scale(g, 0.0)  # as fast as the twin can: well above 1 kHz of wall time

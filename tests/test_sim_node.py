@@ -39,13 +39,7 @@ def msgs():
 
 
 def command(g: Graph, topic: str, msg) -> None:
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
-
-    pub = g.node.create_publisher(
-        type(msg), topic, QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-    )
-    g.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
-    pub.publish(msg)
+    g.send(topic, msg)
 
 
 def sim_time(msg) -> float:

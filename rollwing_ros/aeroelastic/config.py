@@ -6,10 +6,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-import yaml
-
 from rollwing_ros.aero.lattice import ControlSurface, HingeRule, Lattice
 from rollwing_ros.aeroelastic.units import to_si
+from rollwing_ros.yamlfile import read_mapping, resolve
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"
 
@@ -133,17 +132,8 @@ def load_config(path: str | Path) -> RigConfig:
     Raises:
         ConfigError: naming the file and what is wrong with it.
     """
-    p = Path(path)
-    if p.suffix == "" and p.parent == Path("."):
-        p = CONFIG_DIR / f"{p.name}.yaml"
-    try:
-        raw = yaml.safe_load(p.read_text())
-    except OSError as err:
-        raise ConfigError(f"{p}: cannot read: {err.strerror}") from err
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{p}: not valid YAML: {err}") from err
-    if not isinstance(raw, dict):
-        raise ConfigError(f"{p}: expected a mapping at the top level")
+    p = resolve(path, CONFIG_DIR)
+    raw = read_mapping(p, ConfigError)
     try:
         return from_dict(raw)
     except ConfigError as err:

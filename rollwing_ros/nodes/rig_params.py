@@ -279,6 +279,13 @@ NODE_PARAMS: dict[str, tuple[Any, str, float | None, float | None, bool]] = {
     ),
     "diagnostics_rate": (1.0, "publish rate of /diagnostics, Hz (wall time)", 0.1, 10.0, False),
     "seed": (0, "seed of the sensor noise", 0, 2**31 - 1, False),
+    "reliable_sensors": (
+        False,
+        "publish the sensor streams reliably (lossless recording) instead of best effort",
+        None,
+        None,
+        False,
+    ),
 }
 
 

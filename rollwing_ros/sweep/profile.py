@@ -21,9 +21,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from rollwing_ros.aeroelastic.units import to_si
+from rollwing_ros.yamlfile import read_mapping, resolve
 
 PROFILE_DIR = Path(__file__).resolve().parents[2] / "scripts" / "profiles"
 
@@ -95,17 +95,8 @@ def load_profile(path: str | Path) -> RampProfile:
     Raises:
         ProfileError: naming the file and what is wrong.
     """
-    p = Path(path)
-    if p.suffix == "" and p.parent == Path("."):
-        p = PROFILE_DIR / f"{p.name}.yaml"
-    try:
-        raw = yaml.safe_load(p.read_text())
-    except OSError as err:
-        raise ProfileError(f"{p}: cannot read: {err.strerror}") from err
-    except yaml.YAMLError as err:
-        raise ProfileError(f"{p}: not valid YAML: {err}") from err
-    if not isinstance(raw, dict):
-        raise ProfileError(f"{p}: expected a mapping at the top level")
+    p = resolve(path, PROFILE_DIR)
+    raw = read_mapping(p, ProfileError)
     try:
         s = raw.get("settle", {}) or {}
         settle = SettleRule(**{k: float(v) for k, v in s.items()})
