@@ -162,6 +162,9 @@ def run_rolling(out: Path, log: Any) -> tuple[dict[str, Any], list[str]]:
     log("Figs. 10-17 (theory vs experiment) with convergence")
     res["experiment"], f1017 = rolling_cases.experiment()
     figs += figures.experiment_figs(f1017, paper.EXPERIMENT, out)
+    log("adaptive gearing")
+    res["gearing"], fg = rolling_cases.gearing_study()
+    figs.append(figures.gearing_fig(fg, out))
     log("reduced-order model convergence")
     res["rom"] = rolling_cases.rom_convergence()
     return res, figs
@@ -218,7 +221,26 @@ def rolling_markdown(res: dict[str, Any]) -> list[str]:
         f"{r['least_damping_dropped']:.3f} |"
         for r in res["rom"]["rows"]
     ]
-    md += ["", "The static correction makes the steady state exact for every R_a."]
+    md += ["", "The static correction makes the steady state exact for every R_a.", ""]
+    gr = res["gearing"]
+    keys = [k for k in gr["table"][0] if k != "airspeed"]
+    md += [
+        "## Adaptive gearing (maximum roll rate within the deflection limits)",
+        "",
+        f"Limits +-{gr['limits_deg']:g} deg on both surfaces, experimental rig, no friction. The schedule "
+        f"flips r at {gr['switching_speed']:.2f} m/s, the r = 0 reversal speed "
+        f"({gr['reversal_speed_r0']:.2f} m/s), as the paper advises; it is at or above every fixed r "
+        f"at every speed (smallest margin {gr['adaptive_minus_best_fixed_min']:.2e} rad/s) and keeps its "
+        f"sign: {gr['adaptive_keeps_sign']}.",
+        "",
+        "| U (m/s) | " + " | ".join(keys) + " |",
+        "|---|" + "---|" * len(keys),
+    ]
+    md += [
+        f"| {row['airspeed']:.1f} | " + " | ".join(f"{row[k]:.2f}" for k in keys) + " |"
+        for row in gr["table"]
+    ]
+    md += ["", "![gearing](gearing_adaptive_vs_fixed.png)"]
     return md
 
 

@@ -189,3 +189,18 @@ def experiment_figs(data: dict[str, Any], printed: dict[str, Any], out: Path) ->
         ax.grid(alpha=0.3)
         names.append(_save(fig, out, f"fig{num}_summary_{kind}.png"))
     return names
+
+
+def gearing_fig(data: dict[str, Any], out: Path) -> str:
+    """Adaptive gearing (max roll within the limits) against every fixed r."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for r, p in data["fixed"].items():
+        ax.plot(data["U"], p, "--", lw=0.9, label=f"fixed r = {r}")
+    ax.plot(data["U"], data["adaptive"], "k-", lw=2, label="adaptive (max roll)")
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xlabel("U (m/s)")
+    ax.set_ylabel("p (rad/s, paper sign)")
+    ax.set_title(r"Adaptive gearing vs fixed r, $|\eta_{te}|, |\eta_{le}| \leq 5$ deg, no friction")
+    ax.legend(fontsize=7, ncol=2)
+    ax.grid(alpha=0.3)
+    return _save(fig, out, "gearing_adaptive_vs_fixed.png")

@@ -297,3 +297,41 @@ def rom_convergence(airspeed: float = 15.0, n_steps: int = 400) -> dict[str, Any
         "nonzero_modes": int(np.sum(np.abs(basis.z) > 1e-9)),
         "unknowns": model.lattice.n_unknowns,
     }
+
+
+# ------------------------------------------------------------------ adaptive gearing (issue 6)
+def gearing_study(max_deg: float = 5.0) -> tuple[dict[str, Any], dict[str, Any]]:
+    """Roll rate against U (5-35 m/s) for the max-roll schedule beside fixed r, same limits."""
+    from rollwing_ros.aeroelastic import gearing as g
+
+    cfg = load_config("experimental_rig")
+    model = SteadyAeroelastic(cfg.build_lattice(), cfg.elastic_axis)
+    u = np.linspace(5.0, 35.0, 121)
+    s = g.sensitivities(model, cfg, u)
+    lim = np.radians(max_deg)
+    adaptive = g.max_roll_rate(s, lim, lim, cfg.chord)
+    fixed = {
+        _key(r): g.fixed_gearing(s, r, lim, lim, cfg.chord)
+        for r in (-2.0, -1.0, 0.0, 1.0, 2.0, 3.0)
+    }
+    margin = min(float(np.min(adaptive.roll_rate - f.roll_rate)) for f in fixed.values())
+    res = {
+        "limits_deg": max_deg,
+        "switching_speed": float(g.switching_speeds(s)[0]),
+        "reversal_speed_r0": RigCurves(cfg, model).reversal_speed(0.0),
+        "adaptive_minus_best_fixed_min": margin,
+        "adaptive_keeps_sign": bool(np.all(adaptive.roll_rate > 0.0)),
+        "table": [
+            {
+                "airspeed": float(u[i]),
+                "adaptive": float(adaptive.roll_rate[i]),
+                **{f"r={k}": float(f.roll_rate[i]) for k, f in fixed.items()},
+            }
+            for i in range(0, u.size, 10)
+        ],
+    }
+    return res, {
+        "U": u,
+        "adaptive": adaptive.roll_rate,
+        "fixed": {k: f.roll_rate for k, f in fixed.items()},
+    }

@@ -1,0 +1,1 @@
+"""Controllers (no ROS): the adaptive gearing of the leading- and trailing-edge surfaces."""
