@@ -30,7 +30,7 @@ from rollwing_ros.sweep.analysis import FALLING, RISING, SteadyPoint, SweepSumma
 from rollwing_ros.validation import paper
 from rollwing_ros.validation.rolling_cases import RigCurves
 
-TOPICS = ("/r30a", "/tunnel/state", "/sweep/result")
+TOPICS = ("/r30a", "/tunnel/state", "/sweep/result", "/gearing/schedule", "/wing/state")
 
 
 def _t(msg: Any) -> float:
@@ -101,6 +101,68 @@ def _summary_dict(s: SweepSummary) -> dict[str, Any]:
     }
 
 
+def surfaces_at(
+    data: BagData, points: list[SteadyPoint], window: float
+) -> list[tuple[float, float]]:
+    """Mean surface rotations (from /wing/state) over each point's averaging window."""
+    wing = [m for _, m in data.topic("/wing/state")]
+    if not wing:
+        return []
+    t = np.array([_t(m) for m in wing])
+    te = np.array([m.eta_te for m in wing])
+    le = np.array([m.eta_le for m in wing])
+    out = []
+    for p in points:
+        sel = (t > p.stamp - window) & (t <= p.stamp)
+        out.append(
+            (float(np.mean(te[sel])), float(np.mean(le[sel])))
+            if np.any(sel)
+            else (math.nan, math.nan)
+        )
+    return out
+
+
+def gearing_check(data: BagData, points: list[SteadyPoint], window: float) -> dict[str, Any] | None:
+    """For a run under the gearing node: the twin's roll rate at each steady point against the model
+    at the same airspeed and surface rotations, with the twin's sliding friction (Eq. 16 steady)."""
+    sched = data.topic("/gearing/schedule")
+    if not sched:
+        return None
+    sc = sched[-1][1]
+    cfg = load_config("experimental_rig")
+    curves = RigCurves(cfg)
+    fr = calibrated_friction(curves.model, cfg, twin_from_dict(cfg.extra.get("twin")))
+    rows = []
+    for p, (te, le) in zip(points, surfaces_at(data, points, window), strict=True):
+        if p.stuck or not math.isfinite(te):
+            continue
+        lam = cfg.lam(p.airspeed)
+        s = curves.model.solve(
+            lam, te, le, fr.sliding / (2.0 * cfg.dynamic_pressure_scale(p.airspeed))
+        )
+        model = float(s.p_bar[0]) * p.airspeed / cfg.chord
+        rows.append(
+            {
+                "airspeed": p.airspeed,
+                "eta_te": te,
+                "eta_le": le,
+                "twin": p.roll_rate,
+                "model": model,
+                "deviation": (p.roll_rate - model) / abs(model) if model else math.nan,
+            }
+        )
+    devs = [abs(r["deviation"]) for r in rows if math.isfinite(r["deviation"])]
+    return {
+        "mode": sc.mode,
+        "eta_te_max": sc.eta_te_max,
+        "eta_le_max": sc.eta_le_max,
+        "switching_speeds": list(sc.switching_speeds),
+        "points": rows,
+        "max_deviation": max(devs) if devs else None,
+        "schedule": {"airspeed": list(sc.airspeed), "roll_rate": list(sc.roll_rate)},
+    }
+
+
 def recorded_result(data: BagData) -> dict[str, Any] | None:
     res = data.topic("/sweep/result")
     if not res:
@@ -149,7 +211,10 @@ def analyse(path: str, window: float) -> dict[str, Any]:
             for p in pts
         ],
     }
-    if rec is not None:
+    gear = gearing_check(data, pts, window)
+    if gear is not None:
+        out["gearing"] = gear
+    if rec is not None and gear is None:
         key = str(int(rec["gearing_ratio"])) if float(rec["gearing_ratio"]).is_integer() else None
         if key in paper.EXPERIMENT and not rec["spring_locked"]:
             out["paper"] = paper.EXPERIMENT[key]
@@ -176,6 +241,18 @@ def model_curves(result: dict[str, Any], u: np.ndarray) -> dict[str, np.ndarray]
         "no friction": curves.roll_rate(u, r, 0.0, locked),
         "sliding friction": curves.roll_rate(u, r, fr.sliding / 2.0, locked),
         "breakaway friction": curves.roll_rate(u, r, fr.breakaway / 2.0, locked),
+    }
+
+
+def fixed_curves(gear: dict[str, Any], u: np.ndarray) -> dict[str, np.ndarray]:
+    """Fixed gearings r = -2..3 with the schedule's limits (model, no friction)."""
+    from rollwing_ros.aeroelastic import gearing as g
+
+    cfg = load_config("experimental_rig")
+    s = g.sensitivities(RigCurves(cfg).model, cfg, u)
+    return {
+        f"{r:g}": g.fixed_gearing(s, r, gear["eta_te_max"], gear["eta_le_max"], cfg.chord).roll_rate
+        for r in (-2.0, -1.0, 0.0, 1.0, 2.0, 3.0)
     }
 
 
@@ -208,7 +285,27 @@ def draw(results: list[dict[str, Any]], path: Path) -> None:
             color=line.get_color(),
             label=f"{label}: twin, falling",
         )
-        if rr:
+        gear = res.get("gearing")
+        if gear:
+            sch = gear["schedule"]
+            ax.plot(
+                sch["airspeed"],
+                sch["roll_rate"],
+                "-",
+                color=line.get_color(),
+                lw=1.5,
+                label=f"{label}: model schedule, no friction",
+            )
+            ax.plot(
+                [q["airspeed"] for q in gear["points"]],
+                [q["model"] for q in gear["points"]],
+                "x",
+                color="k",
+                label=f"{label}: model at the twin's points, sliding friction",
+            )
+            for r, pf in fixed_curves(gear, u).items():
+                ax.plot(u, pf, ":", lw=0.8, label=f"model, fixed r = {r}")
+        elif rr:
             m = model_curves(res, u)
             ax.plot(
                 u,
@@ -226,12 +323,12 @@ def draw(results: list[dict[str, Any]], path: Path) -> None:
                 lw=0.8,
                 label=f"{label}: model, sliding friction",
             )
-        p = res.get("paper")
-        if p:
+        printed = res.get("paper")
+        if printed:
             for v, ls in (
-                (p["start_speed"], ":"),
-                (p["stop_speed"], "-."),
-                (p["reversal_speed_no_friction"], "--"),
+                (printed["start_speed"], ":"),
+                (printed["stop_speed"], "-."),
+                (printed["reversal_speed_no_friction"], "--"),
             ):
                 ax.axvline(v, color=line.get_color(), ls=ls, lw=0.7, alpha=0.6)
     ax.axhline(0.0, color="k", lw=0.6)
@@ -272,6 +369,24 @@ def markdown(results: list[dict[str, Any]]) -> str:
         )
         for label, key, pkey in rows:
             lines.append(f"| {label} | {ex.get(key)} | {rec.get(key)} | {pp.get(pkey)} |")
+        gear = res.get("gearing")
+        if gear:
+            lines += [
+                "",
+                f"Adaptive gearing '{gear['mode']}', r flips at {gear['switching_speeds']} m/s; "
+                f"largest deviation of the twin from the model at its rolling points: "
+                f"{100 * gear['max_deviation']:.2f} %"
+                if gear["max_deviation"] is not None
+                else "",
+                "",
+                "| U (m/s) | eta_te (deg) | eta_le (deg) | twin p (rad/s) | model p (rad/s) | deviation |",
+                "|---|---|---|---|---|---|",
+            ]
+            lines += [
+                f"| {q['airspeed']:.2f} | {math.degrees(q['eta_te']):.2f} | {math.degrees(q['eta_le']):.2f} | "
+                f"{q['twin']:.3f} | {q['model']:.3f} | {100 * q['deviation']:+.2f} % |"
+                for q in gear["points"]
+            ]
         lines += ["", f"{len(res['points'])} steady points; messages read: {res['messages']}", ""]
     return "\n".join(lines) + "\n"
 

@@ -41,6 +41,7 @@ def run(
     timeout: float,
     quiet: bool = False,
     sim_params: list[str] | None = None,
+    gearing: list[str] | None = None,
 ) -> Path:
     """Run one profile; returns the bag directory."""
     from rollwing_msgs.msg import SweepResult, SweepStatus
@@ -79,6 +80,13 @@ def run(
         log_path=str(logs / "sweep.log"),
     )
     procs = {"sim node": sim, "recorder": rec, "sweep controller": sweep}
+    if gearing is not None:
+        procs["gearing node"] = NodeProcess(
+            "rollwing_ros.gearing_node",
+            ["--ros-args", *[a for p in gearing for a in ("-p", p)]],
+            domain_id=domain,
+            log_path=str(logs / "gearing.log"),
+        )
 
     def check() -> None:
         for name, p in procs.items():
@@ -101,6 +109,15 @@ def run(
 
             if not g.spin_until(recorder_ready, 30.0):
                 raise ExperimentFailed("the recorder did not subscribe to the twin within 30 s")
+            if "gearing node" in procs:
+                procs["gearing node"].start()
+
+                def gearing_ready() -> bool:
+                    check()
+                    return g.node.count_publishers("/surfaces/command") >= 1
+
+                if not g.spin_until(gearing_ready, 30.0):
+                    raise ExperimentFailed("the gearing node did not come up within 30 s")
             sweep.start()
 
             def sweep_ready() -> bool:
@@ -131,8 +148,9 @@ def run(
                 print()
             g.spin_for(1.0)  # the latched result reaches the recorder too
     finally:
-        for name in ("sweep controller", "sim node", "recorder"):
-            procs[name].stop()
+        for name in ("sweep controller", "gearing node", "sim node", "recorder"):
+            if name in procs:
+                procs[name].stop()
     if rec.proc is not None and rec.proc.returncode not in (0, None):
         raise ExperimentFailed(
             f"the recorder failed (code {rec.proc.returncode}):\n{rec.log()[-2000:]}"
@@ -178,6 +196,19 @@ def main(argv: list[str] | None = None) -> int:
         metavar="NAME:=VALUE",
         help="a parameter for the sim node (repeatable), e.g. state_rate:=20.0",
     )
+    ap.add_argument(
+        "--gearing",
+        default=None,
+        choices=("max_roll", "least_deflection"),
+        help="start the adaptive gearing node with this mode (use a profile with command_surfaces: false)",
+    )
+    ap.add_argument(
+        "--gearing-param",
+        action="append",
+        default=[],
+        metavar="NAME:=VALUE",
+        help="a parameter for the gearing node (repeatable)",
+    )
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:
@@ -189,7 +220,8 @@ def main(argv: list[str] | None = None) -> int:
     bag = args.bags / name
     t0 = time.monotonic()
     try:
-        run(args.profile, bag, args.r30a_rate, args.timeout, args.quiet, args.sim_param)
+        gear = None if args.gearing is None else [f"mode:={args.gearing}", *args.gearing_param]
+        run(args.profile, bag, args.r30a_rate, args.timeout, args.quiet, args.sim_param, gear)
     except ExperimentFailed as err:
         print(f"\nexperiment failed: {err}", file=sys.stderr)
         return 1

@@ -73,6 +73,7 @@ class SweepNode(Node):
         self.done = False
         self.setpoint_seen = math.nan
         self.t_sent = math.nan
+        self.t_check = -math.inf
         self.get_logger().info(f"profile '{self.profile.name}': {len(self.points)} points")
 
     # -------------------------------------------------------------- inputs
@@ -84,9 +85,8 @@ class SweepNode(Node):
         t = _t(msg)
         if self.index < 0:
             # Commands are volatile: start only once the rig listens to them.
-            if (
-                self.pub_tunnel.get_subscription_count()
-                and self.pub_surfaces.get_subscription_count()
+            if self.pub_tunnel.get_subscription_count() and (
+                self.pub_surfaces.get_subscription_count() or not self.profile.command_surfaces
             ):
                 self.start()
                 self.next_point(t)
@@ -99,9 +99,10 @@ class SweepNode(Node):
             if self.setpoint_seen != target and t > self.t_sent + 0.5:
                 # The tunnel has not taken the setpoint (lost, or the rig restarted): send it again.
                 self.pub_tunnel.publish(TunnelCommand(airspeed_setpoint=target))
-                self.pub_surfaces.publish(
-                    SurfaceCommand(eta_te=self.profile.eta_te, eta_le=self.profile.eta_le)
-                )
+                if self.profile.command_surfaces:
+                    self.pub_surfaces.publish(
+                        SurfaceCommand(eta_te=self.profile.eta_te, eta_le=self.profile.eta_le)
+                    )
                 self.t_sent = t
             if abs(self.airspeed - target) <= rule.speed_tolerance:
                 self.t_arrived = t
@@ -113,10 +114,11 @@ class SweepNode(Node):
         self.window.append((t, msg.roll_rate))
         while self.window and self.window[0][0] < t - rule.window:
             self.window.popleft()
-        if t - self.window[0][0] < 0.95 * rule.window:
+        if t - self.window[0][0] < 0.95 * rule.window or t < self.t_check + 0.1:
             return
+        self.t_check = t  # judge ten times a second of stamp time, not at every sample
         rates = [r for _, r in self.window]
-        steady = is_steady(rates, rule.tolerance)
+        steady = is_steady([t for t, _ in self.window], rates, rule.tolerance, rule.horizon)
         self.last_rate = sum(rates) / len(rates)
         if steady or t > self.t_arrived + rule.max_wait:
             mean = self.last_rate
@@ -138,7 +140,8 @@ class SweepNode(Node):
     # -------------------------------------------------------------- sequence
     def start(self) -> None:
         p = self.profile
-        self.pub_surfaces.publish(SurfaceCommand(eta_te=p.eta_te, eta_le=p.eta_le))
+        if p.command_surfaces:
+            self.pub_surfaces.publish(SurfaceCommand(eta_te=p.eta_te, eta_le=p.eta_le))
         if self.lock_client.service_is_ready():
             self.lock_client.call_async(SetBool.Request(data=p.spring_locked))
         else:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from pathlib import Path
@@ -86,3 +87,78 @@ def test_default_experiment_shows_the_start_stop_hysteresis(tmp_path: Path) -> N
     for b in bands:
         assert lo <= b[0] <= b[1] <= hi
     assert not math.isnan(ex["reversal_speed_rising"])
+
+
+ADAPTIVE = """name: adaptive_quick
+command_surfaces: false
+up: [20.0, 24.0, 26.0, 30.0]
+down: [22.0]
+settle: {tolerance: 0.02, window: 1.0, dwell: 1.0, max_wait: 20.0, speed_tolerance: 0.05}
+"""
+
+
+def test_gearing_node_drives_the_twin_and_the_twin_follows_the_model(tmp_path: Path) -> None:
+    """Issue 6 over ROS 2: the sweep ramps the tunnel, the gearing node sets the surfaces; the
+    twin's steady roll rates are within 5 % of the model at the same speeds and rotations, the roll
+    keeps its sign through the fixed-gearing reversal, and eta_te flips once on the way up."""
+    from rollwing_ros.bag.reader import read_bag
+
+    prof = tmp_path / "adaptive.yaml"
+    prof.write_text(ADAPTIVE)
+    rc = experiment.main(
+        [
+            "--profile",
+            str(prof),
+            "--bags",
+            str(tmp_path),
+            "--name",
+            "adaptive",
+            "--quiet",
+            "--gearing",
+            "max_roll",
+        ]
+    )
+    assert rc == 0
+    res = json.loads((tmp_path / "adaptive" / "comparison.json").read_text())[0]
+    gear = res["gearing"]
+    assert gear["max_deviation"] < 0.05
+    assert all(p["roll_rate"] > 0 for p in res["points"])
+    cmds = read_bag(tmp_path / "adaptive", ["/surfaces/command"]).topic("/surfaces/command")
+    te = [m.eta_te for _, m in cmds]
+    assert max(abs(v) for v in te) <= math.radians(5.0) + 1e-12
+    signs = [v > 0 for v in te if abs(v) > 1e-9]
+    assert sum(a != b for a, b in itertools.pairwise(signs)) == 2  # up through 24.9, down again
+
+
+def test_gearing_node_holds_on_nan_airspeed(tmp_path: Path) -> None:
+    from rollwing_msgs.msg import SurfaceCommand, TunnelState
+
+    from rollwing_ros.launcher import NodeProcess
+    from rollwing_ros.nodes import qos
+    from rollwing_ros.participant import Graph, fresh_domain_id
+
+    domain = fresh_domain_id()
+    node = NodeProcess(
+        "rollwing_ros.gearing_node", [], domain_id=domain, log_path=str(tmp_path / "g.log")
+    ).start()
+    try:
+        with Graph(domain) as g:
+            cmds = g.collect(SurfaceCommand, "/surfaces/command", qos.RELIABLE)
+            pub = g.node.create_publisher(TunnelState, "/tunnel/state", qos.SENSOR)
+            assert g.spin_until(lambda: pub.get_subscription_count() > 0, 20.0), node.log()
+            for i, u in enumerate([10.0, 10.0, math.nan, math.nan, 10.0]):
+                m = TunnelState(airspeed=u)
+                m.header.stamp.sec = i
+                pub.publish(m)
+                g.spin_for(0.2)
+            g.spin_for(1.5)  # and then nothing: stale
+            log = node.log()
+    finally:
+        node.stop()
+    stamps = {c.header.stamp.sec for c in cmds}
+    assert 4 in stamps and not stamps & {
+        2,
+        3,
+    }  # the NaN samples gave no command (best effort may drop the first)
+    assert "not a valid measurement: holding the last command" in log
+    assert "no airspeed for" in log

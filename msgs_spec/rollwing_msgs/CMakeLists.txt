@@ -43,6 +43,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SweepPoint.msg"
   "msg/SweepStatus.msg"
   "msg/SweepResult.msg"
+  "msg/GearingSchedule.msg"
   DEPENDENCIES std_msgs builtin_interfaces
 )
 

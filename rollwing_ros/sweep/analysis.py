@@ -12,8 +12,9 @@ Definitions (per branch, points in the order taken):
 from __future__ import annotations
 
 import itertools
-import math
 from dataclasses import dataclass, field
+
+import numpy as np
 
 RISING, FALLING = 0, 1
 
@@ -108,13 +109,17 @@ def summarise(points: list[SteadyPoint]) -> SweepSummary:
     )
 
 
-def is_steady(rates: list[float], tolerance: float) -> bool:
-    """Std and drift (difference of the halves' means) both within tolerance."""
+def is_steady(times: list[float], rates: list[float], tolerance: float, horizon: float) -> bool:
+    """Steady when the scatter (std) is within ``tolerance`` and so is the change the current
+    trend would still make over ``horizon`` seconds (least-squares slope times horizon): an
+    exponential approach with a time constant up to about ``horizon`` is then within tolerance
+    of its end value. Low airspeeds, where roll damping is weak, take longer to pass."""
     n = len(rates)
     if n < 4:
         return False
-    mean = sum(rates) / n
-    std = math.sqrt(sum((r - mean) ** 2 for r in rates) / n)
-    h = n // 2
-    drift = abs(sum(rates[h:]) / (n - h) - sum(rates[:h]) / h)
-    return std <= tolerance and drift <= tolerance
+    t = np.asarray(times, float)
+    r = np.asarray(rates, float)
+    if t[-1] - t[0] <= 0.0:
+        return False
+    slope = float(np.polyfit(t - t[0], r, 1)[0])
+    return float(np.std(r)) <= tolerance and abs(slope) * horizon <= tolerance

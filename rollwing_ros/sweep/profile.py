@@ -11,6 +11,7 @@ Schema (units stated on every dimensional value)::
     settle: {tolerance: 0.02, window: 2.0, dwell: 2.0, max_wait: 30.0, speed_tolerance: 0.05}
     stuck_threshold: 0.05              # rad/s: |mean roll rate| below this counts as stuck
     repeats: 1
+    command_surfaces: true             # false: another node (the gearing node) sets the surfaces
 """
 
 from __future__ import annotations
@@ -35,10 +36,12 @@ class ProfileError(ValueError):
 @dataclass(frozen=True)
 class SettleRule:
     """When a point is steady: after ``dwell`` s at speed, the roll rate over the last ``window`` s
-    has a standard deviation and a drift (difference of the window's halves) below ``tolerance``
-    (rad/s); a point that is not steady after ``max_wait`` s is taken as it is and flagged."""
+    has a standard deviation below ``tolerance`` (rad/s) and its trend would move it by less than
+    ``tolerance`` over ``horizon`` s; a point not steady after ``max_wait`` s is taken as it is and
+    flagged."""
 
     tolerance: float = 0.02
+    horizon: float = 5.0
     window: float = 2.0
     dwell: float = 2.0
     max_wait: float = 30.0
@@ -58,6 +61,7 @@ class RampProfile:
     settle: SettleRule
     stuck_threshold: float
     repeats: int
+    command_surfaces: bool = True
 
     @property
     def eta_le(self) -> float:
@@ -113,6 +117,7 @@ def load_profile(path: str | Path) -> RampProfile:
             settle=settle,
             stuck_threshold=float(raw.get("stuck_threshold", 0.05)),
             repeats=int(raw.get("repeats", 1)),
+            command_surfaces=bool(raw.get("command_surfaces", True)),
         )
     except ProfileError as err:
         raise ProfileError(f"{p}: {err}") from err
