@@ -230,6 +230,12 @@ def main(argv: list[str] | None = None) -> int:
     compare.write([res], bag)
     ex = res["extracted"]
     p = res.get("paper") or {}
+    print(f"figure {bag / 'comparison.png'}; tables {bag / 'comparison.md'}")
+    if "gearing" in res:
+        dev = res["gearing"]["max_deviation"]
+        print(
+            f"adaptive gearing: the twin follows the model within {100 * dev:.2f} % at its rolling points"
+        )
     print(
         f"start {ex['start_speed']} m/s (paper {p.get('start_speed')}), stop {ex['stop_speed']} m/s "
         f"(paper {p.get('stop_speed')}), friction band rising {ex['friction_band_rising']}, "
