@@ -240,7 +240,19 @@ def rolling_markdown(res: dict[str, Any]) -> list[str]:
         f"| {row['airspeed']:.1f} | " + " | ".join(f"{row[k]:.2f}" for k in keys) + " |"
         for row in gr["table"]
     ]
-    md += ["", "![gearing](gearing_adaptive_vs_fixed.png)"]
+    ca = gr["constant_authority"]
+    md += [
+        "",
+        f"Constant roll authority p = {ca['target_roll_rate']:g} rad/s with the least total rotation: "
+        + (
+            f"not reachable within the limits at {', '.join(f'{v:.2f}' for v in ca['unreachable_speeds'])} m/s; "
+            if ca["unreachable_speeds"]
+            else "reachable over the whole range; "
+        )
+        + f"the largest total rotation used is {ca['max_total_deflection_deg']:.2f} deg.",
+        "",
+        "![gearing](gearing_adaptive_vs_fixed.png)",
+    ]
     return md
 
 

@@ -315,12 +315,24 @@ def gearing_study(max_deg: float = 5.0) -> tuple[dict[str, Any], dict[str, Any]]
         for r in (-2.0, -1.0, 0.0, 1.0, 2.0, 3.0)
     }
     margin = min(float(np.min(adaptive.roll_rate - f.roll_rate)) for f in fixed.values())
+    # Constant roll authority: one target over the whole range, least total deflection.
+    target = 6.0
+    const = g.least_deflection(s, target, lim, lim, cfg.chord)
+    unreachable = u[~const.reachable]
     res = {
         "limits_deg": max_deg,
         "switching_speed": float(g.switching_speeds(s)[0]),
         "reversal_speed_r0": RigCurves(cfg, model).reversal_speed(0.0),
         "adaptive_minus_best_fixed_min": margin,
         "adaptive_keeps_sign": bool(np.all(adaptive.roll_rate > 0.0)),
+        "constant_authority": {
+            "target_roll_rate": target,
+            "unreachable_below": float(unreachable.max()) if unreachable.size else None,
+            "unreachable_speeds": unreachable.tolist(),
+            "max_total_deflection_deg": float(
+                np.degrees(np.max(np.abs(const.eta_te) + np.abs(const.eta_le)))
+            ),
+        },
         "table": [
             {
                 "airspeed": float(u[i]),
