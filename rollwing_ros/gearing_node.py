@@ -13,10 +13,7 @@ import sys
 import time
 
 import numpy as np
-import rclpy
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
-from rclpy._rclpy_pybind11 import RCLError
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rollwing_msgs.msg import GearingSchedule, SurfaceCommand, TunnelState
 
@@ -25,6 +22,7 @@ from rollwing_ros.aeroelastic.config import ConfigError, load_config
 from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
 from rollwing_ros.control.gearing_controller import GearingController, GearingSettings
 from rollwing_ros.nodes import qos
+from rollwing_ros.nodes.runner import run_node
 
 PARAMS = {
     "mode": ("max_roll", "max_roll or least_deflection", None),
@@ -140,24 +138,8 @@ class GearingNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    rclpy.init(args=argv if argv is not None else sys.argv)
-    try:
-        node = GearingNode()
-    except (ConfigError, ValueError) as err:
-        print(f"rollwing_gearing: {err}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RCLError:
-        if node.context.ok():
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    """Entry point."""
+    return run_node(GearingNode, "rollwing_gearing", argv, (ConfigError, ValueError))
 
 
 if __name__ == "__main__":

@@ -30,8 +30,7 @@ from rcl_interfaces.msg import (
     ParameterDescriptor,
     SetParametersResult,
 )
-from rclpy._rclpy_pybind11 import RCLError
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rollwing_msgs.msg import R30AChannel, SurfaceCommand, TunnelCommand, TunnelState, WingState
@@ -40,6 +39,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from rollwing_ros.aeroelastic.config import ConfigError, load_config
 from rollwing_ros.nodes import qos, rig_params
+from rollwing_ros.nodes.runner import run_node
 from rollwing_ros.rig.rig import CommandRejected, Rig
 from rollwing_ros.rig.tunnel import TunnelModel
 from rollwing_ros.rig.twin_config import twin_from_dict
@@ -311,28 +311,7 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point."""
-    rclpy.init(args=argv if argv is not None else sys.argv)
-    try:
-        node = SimNode()
-    except (ConfigError, ValueError) as err:
-        print(f"rollwing_sim: {err}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    executor = SingleThreadedExecutor()
-    executor.add_node(node)
-    try:
-        run(node, executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RCLError:
-        # SIGTERM/SIGINT shut the context down under a publish: a clean stop, not a failure.
-        if node.context.ok():
-            raise
-    finally:
-        executor.shutdown()
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return run_node(SimNode, "rollwing_sim", argv, (ConfigError, ValueError), loop=run)
 
 
 if __name__ == "__main__":

@@ -15,9 +15,6 @@ import math
 import sys
 from collections import deque
 
-import rclpy
-from rclpy._rclpy_pybind11 import RCLError
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, QoSReliabilityPolicy
 from rollwing_msgs.msg import (
@@ -32,6 +29,7 @@ from rollwing_msgs.msg import (
 from std_srvs.srv import SetBool
 
 from rollwing_ros.nodes import qos
+from rollwing_ros.nodes.runner import run_node
 from rollwing_ros.sweep.analysis import SteadyPoint, is_steady, summarise
 from rollwing_ros.sweep.profile import ProfileError, RampProfile, load_profile
 
@@ -212,24 +210,8 @@ class SweepNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    rclpy.init(args=argv if argv is not None else sys.argv)
-    try:
-        node = SweepNode()
-    except ProfileError as err:
-        print(f"rollwing_sweep: {err}", file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except RCLError:
-        if node.context.ok():
-            raise
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    """Entry point."""
+    return run_node(SweepNode, "rollwing_sweep", argv, (ProfileError,))
 
 
 if __name__ == "__main__":
