@@ -182,3 +182,7 @@ class ReducedOrderStepper:
     def rescale(self, factor: float) -> None:
         # Gamma = X gamma + S theta: scaling both parts scales the represented circulation.
         self.x *= factor
+
+    def kernel_arrays(self) -> tuple[Any, ...]:
+        """State and operators in the order the compiled rig loop takes them (shared, not copied)."""
+        return (self.x, self._m_x, self._m_u, self._f, self._f_u, self._theta, self._buf)

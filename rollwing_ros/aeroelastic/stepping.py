@@ -122,6 +122,22 @@ class FullOrderStepper:
     def rescale(self, factor: float) -> None:
         self.s *= factor
 
+    def kernel_arrays(self) -> tuple[Any, ...]:
+        """State and operators in the order the compiled rig loop takes them (shared, not copied)."""
+        return (
+            self.s,
+            self._p_state,
+            self._p_te,
+            self._p_le,
+            self._p_alpha,
+            self._p_p,
+            self._src,
+            self._last,
+            self._first,
+            self._y0,
+            self._u,
+        )
+
 
 @dataclass(frozen=True)
 class PaperStep:

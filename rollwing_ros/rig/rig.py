@@ -111,29 +111,30 @@ class Rig:
         self.cfg = cfg
         self.twin = twin
         self.steady = SteadyAeroelastic(cfg.build_lattice(), cfg.elastic_axis)
-        fo = FullOrderStepper(self.steady.aero, cfg.elastic_axis)
-        self._fo = (
-            fo.s,
-            fo._p_state,
-            fo._p_te,
-            fo._p_le,
-            fo._p_alpha,
-            fo._p_p,
-            fo._src,
-            fo._last,
-            fo._first,
-            fo._y0,
-            fo._u,
-        )
+        # The compiled loop takes both model forms' arrays; the one not in use gets placeholders.
         if twin.aero_model == "rom":
-            rom = ReducedOrderStepper(self.steady.aero, cfg.elastic_axis, twin.rom_modes)
             self._kind = rl.DENSE_LTI
-            self._lti = (rom.x, rom._m_x, rom._m_u, rom._f, rom._f_u, rom._theta, rom._buf)
+            rom = ReducedOrderStepper(self.steady.aero, cfg.elastic_axis, twin.rom_modes)
+            self._lti = rom.kernel_arrays()
+            i1, z1 = np.zeros(1, dtype=np.intp), np.zeros(1)
+            self._fo: tuple[Any, ...] = (
+                np.zeros(3),
+                np.zeros((1, 3)),
+                z1,
+                z1,
+                np.zeros(5),
+                np.zeros(5),
+                i1,
+                i1,
+                i1,
+                np.zeros(5),
+                z1,
+            )
         else:
             self._kind = rl.FULL_ORDER
-            z = np.zeros(1)
+            self._fo = FullOrderStepper(self.steady.aero, cfg.elastic_axis).kernel_arrays()
             self._lti = (
-                z,
+                np.zeros(1),
                 np.zeros((2, 1)),
                 np.zeros((2, 4)),
                 np.zeros((1, 1)),
