@@ -17,12 +17,14 @@ import argparse
 import json
 import math
 import sys
+from functools import cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from rollwing_ros.aeroelastic.config import load_config
+from rollwing_ros.aeroelastic.config import RigConfig, load_config
+from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
 from rollwing_ros.bag.reader import BagData, BagError, read_bag
 from rollwing_ros.rig.rig import calibrated_friction
 from rollwing_ros.rig.twin_config import twin_from_dict
@@ -101,6 +103,13 @@ def _summary_dict(s: SweepSummary) -> dict[str, Any]:
     }
 
 
+@cache
+def rig_model() -> tuple[RigConfig, SteadyAeroelastic]:
+    """The experimental rig and its steady model, assembled once for every bag and curve."""
+    cfg = load_config("experimental_rig")
+    return cfg, SteadyAeroelastic(cfg.build_lattice(), cfg.elastic_axis)
+
+
 def surfaces_at(
     data: BagData, points: list[SteadyPoint], window: float
 ) -> list[tuple[float, float]]:
@@ -129,8 +138,8 @@ def gearing_check(data: BagData, points: list[SteadyPoint], window: float) -> di
     if not sched:
         return None
     sc = sched[-1][1]
-    cfg = load_config("experimental_rig")
-    curves = RigCurves(cfg)
+    cfg, model = rig_model()
+    curves = RigCurves(cfg, model)
     fr = calibrated_friction(curves.model, cfg, twin_from_dict(cfg.extra.get("twin")))
     rows = []
     for p, (te, le) in zip(points, surfaces_at(data, points, window), strict=True):
@@ -140,15 +149,15 @@ def gearing_check(data: BagData, points: list[SteadyPoint], window: float) -> di
         s = curves.model.solve(
             lam, te, le, fr.sliding / (2.0 * cfg.dynamic_pressure_scale(p.airspeed))
         )
-        model = float(s.p_bar[0]) * p.airspeed / cfg.chord
+        p_model = float(s.p_bar[0]) * p.airspeed / cfg.chord
         rows.append(
             {
                 "airspeed": p.airspeed,
                 "eta_te": te,
                 "eta_le": le,
                 "twin": p.roll_rate,
-                "model": model,
-                "deviation": (p.roll_rate - model) / abs(model) if model else math.nan,
+                "model": p_model,
+                "deviation": (p.roll_rate - p_model) / abs(p_model) if p_model else math.nan,
             }
         )
     devs = [abs(r["deviation"]) for r in rows if math.isfinite(r["deviation"])]
@@ -227,13 +236,13 @@ def model_curves(result: dict[str, Any], u: np.ndarray) -> dict[str, np.ndarray]
     'sliding' and 'breakaway' use the twin's calibrated friction moments (both wings), on the
     paper's one-wing roll equation as M_d = moment / 2.
     """
-    cfg = load_config("experimental_rig")
+    cfg, model = rig_model()
     rr = result["recorded_result"]
     cfg = cfg.with_(
         eta_te=rr["eta_te"], gearing_ratio=rr["gearing_ratio"], spring_locked=rr["spring_locked"]
     )
     twin = twin_from_dict(cfg.extra.get("twin"))
-    curves = RigCurves(cfg)
+    curves = RigCurves(cfg, model)
     fr = calibrated_friction(curves.model, cfg.with_(spring_locked=False), twin)
     r = rr["gearing_ratio"]
     locked = rr["spring_locked"]
@@ -248,8 +257,8 @@ def fixed_curves(gear: dict[str, Any], u: np.ndarray) -> dict[str, np.ndarray]:
     """Fixed gearings r = -2..3 with the schedule's limits (model, no friction)."""
     from rollwing_ros.aeroelastic import gearing as g
 
-    cfg = load_config("experimental_rig")
-    s = g.sensitivities(RigCurves(cfg).model, cfg, u)
+    cfg, model = rig_model()
+    s = g.sensitivities(model, cfg, u)
     return {
         f"{r:g}": g.fixed_gearing(s, r, gear["eta_te_max"], gear["eta_le_max"], cfg.chord).roll_rate
         for r in (-2.0, -1.0, 0.0, 1.0, 2.0, 3.0)

@@ -10,7 +10,6 @@ they fill, so a bag cut off by SIGKILL keeps every completed chunk readable.
 
 from __future__ import annotations
 
-import io
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -84,7 +83,6 @@ class BagWriter:
         self.end_ns = 0
         self.custom: dict[str, str] = {}
         self._closed = False
-        self._chunks_seen = 0
         self.write_metadata()
 
     def add_topic(
@@ -196,4 +194,4 @@ def now_ns() -> int:
     return time.time_ns()
 
 
-__all__ = ["BagWriter", "TopicInfo", "io", "now_ns", "qos_dict"]
+__all__ = ["BagWriter", "TopicInfo", "now_ns", "qos_dict"]

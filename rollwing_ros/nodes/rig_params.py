@@ -8,14 +8,12 @@ Parameters marked runtime may be changed while the node runs (validated in the c
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
-from rollwing_ros.aeroelastic.config import LatticeConfig, RigConfig
-from rollwing_ros.rig.tunnel import TunnelModel
-from rollwing_ros.rig.twin_config import FrictionSpec, TwinConfig
+from rollwing_ros.aeroelastic.config import RigConfig
+from rollwing_ros.rig.twin_config import TwinConfig
 
 
 @dataclass(frozen=True)
@@ -304,19 +302,3 @@ def defaults(cfg: RigConfig, twin: TwinConfig) -> dict[str, Any]:
         v = spec.get(cfg, twin)
         out[spec.name] = float(v) if isinstance(v, float) else v
     return out
-
-
-def finite(v: Any) -> bool:
-    return not isinstance(v, float) or math.isfinite(v)
-
-
-__all__ = [
-    "NODE_PARAMS",
-    "SPECS",
-    "FrictionSpec",
-    "LatticeConfig",
-    "ParamSpec",
-    "TunnelModel",
-    "apply",
-    "defaults",
-]

@@ -26,60 +26,75 @@ def _save(fig: Any, out: Path, name: str) -> str:
     return name
 
 
-def fig3(data: dict[str, Any], out: Path) -> str:
-    """Fig. 3: 2-D lift after unit steps, with Wagner's function for the alpha step."""
+def _step_lift(data: dict[str, Any], ylim: float, ylabel: str, title: str) -> tuple[Any, Any]:
+    """Lift after unit steps against tau (Figs. 3, 5a); returns the figure and axes."""
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
     tau = data["tau"]
     for k, cl in data["cl"].items():
         ax.plot(tau[1:], cl[1:], STYLES[k], label=LABELS[k])
-    ax.plot(tau, data["wagner"], ":", color="k", label=r"2$\pi$ Wagner $\phi(2\tau)$ (Jones)")
     ax.set_xlim(0, tau[-1])
-    ax.set_ylim(0, 7.5)
+    ax.set_ylim(0, ylim)
     ax.set_xlabel(r"$\tau = tU/c$")
-    ax.set_ylabel(r"$C_L$")
-    ax.set_title("Fig. 3: thin airfoil, lift after a step (km = 40, 160 wake elements)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    return fig, ax
+
+
+def _pressure(
+    x: Any, dp: dict[str, Any], ylim: tuple[float, float], xlabel: str, title: str
+) -> Any:
+    """Steady chordwise pressure for each unit input (Figs. 4, 5b); returns the figure."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for k, v in dp.items():
+        ax.plot(x, v, STYLES[k], marker=".", label=LABELS[k])
+    ax.set_ylim(*ylim)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(r"$\Delta p / \rho U^2$")
+    ax.set_title(title)
     ax.legend()
     ax.grid(alpha=0.3)
+    return fig
+
+
+def fig3(data: dict[str, Any], out: Path) -> str:
+    """Fig. 3: 2-D lift after unit steps, with Wagner's function for the alpha step."""
+    fig, ax = _step_lift(
+        data, 7.5, r"$C_L$", "Fig. 3: thin airfoil, lift after a step (km = 40, 160 wake elements)"
+    )
+    ax.plot(
+        data["tau"], data["wagner"], ":", color="k", label=r"2$\pi$ Wagner $\phi(2\tau)$ (Jones)"
+    )
+    ax.legend()
     return _save(fig, out, "fig3_airfoil_step_lift.png")
 
 
 def fig4(data: dict[str, Any], out: Path) -> str:
     """Fig. 4: steady chordwise pressure of the airfoil."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for k, dp in data["dp"].items():
-        ax.plot(data["x"], dp, STYLES[k], marker=".", label=LABELS[k])
-    ax.set_ylim(-3, 15)
-    ax.set_xlabel(r"$\bar x = x/c$")
-    ax.set_ylabel(r"$\Delta p / \rho U^2$")
-    ax.set_title(r"Fig. 4: thin airfoil, steady pressure ($\tau \to \infty$)")
-    ax.legend()
-    ax.grid(alpha=0.3)
+    fig = _pressure(
+        data["x"],
+        data["dp"],
+        (-3, 15),
+        r"$\bar x = x/c$",
+        r"Fig. 4: thin airfoil, steady pressure ($\tau \to \infty$)",
+    )
     return _save(fig, out, "fig4_airfoil_pressure.png")
 
 
 def fig5(data: dict[str, Any], out: Path) -> list[str]:
     """Fig. 5a/b: 3-D wing, total lift after unit steps and steady pressure near midspan."""
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    tau = data["tau"]
-    for k, cl in data["cl"].items():
-        ax.plot(tau[1:], cl[1:], STYLES[k], label=LABELS[k])
-    ax.set_ylim(0, 2.2)
-    ax.set_xlim(0, tau[-1])
-    ax.set_xlabel(r"$\tau = tU/c$")
-    ax.set_ylabel(r"$C_L$ (right wing)")
-    ax.set_title("Fig. 5a: 3-D wing, total lift after a step")
+    fig, ax = _step_lift(
+        data, 2.2, r"$C_L$ (right wing)", "Fig. 5a: 3-D wing, total lift after a step"
+    )
     ax.legend()
-    ax.grid(alpha=0.3)
     a = _save(fig, out, "fig5a_wing_step_lift.png")
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    for k, dp in data["dp_mid"].items():
-        ax.plot(data["x"], dp, STYLES[k], marker=".", label=LABELS[k])
-    ax.set_ylim(-3, 6)
-    ax.set_xlabel(r"$\bar x$")
-    ax.set_ylabel(r"$\Delta p / \rho U^2$")
-    ax.set_title(f"Fig. 5b: 3-D wing, steady pressure at span station y = {data['mid_y']:.2f}")
-    ax.legend()
-    ax.grid(alpha=0.3)
+    fig = _pressure(
+        data["x"],
+        data["dp_mid"],
+        (-3, 6),
+        r"$\bar x$",
+        f"Fig. 5b: 3-D wing, steady pressure at span station y = {data['mid_y']:.2f}",
+    )
     return [a, _save(fig, out, "fig5b_wing_midspan_pressure.png")]
 
 
