@@ -16,15 +16,18 @@ import argparse
 import os
 import sys
 import time
+from collections.abc import Callable
 from datetime import datetime
 from pathlib import Path
 
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.qos import QoSProfile
 
 from rollwing_ros import compare
 from rollwing_ros.launcher import NodeProcess
 from rollwing_ros.nodes import qos
 from rollwing_ros.participant import Graph, fresh_domain_id
+from rollwing_ros.recorder import recorded_count
 from rollwing_ros.sweep.profile import ProfileError, load_profile
 
 REPO = Path(__file__).resolve().parent.parent
@@ -102,6 +105,7 @@ def run(
         with Graph(domain) as g:
             results = g.collect(SweepResult, "/sweep/result", qos.LATCHED)
             status = g.collect(SweepStatus, "/sweep/status", QoSProfile(depth=50))
+            diagnostics = g.collect(DiagnosticArray, "/diagnostics", QoSProfile(depth=50))
 
             def recorder_ready() -> bool:
                 check()
@@ -126,7 +130,19 @@ def run(
 
             if not g.spin_until(sweep_ready, 30.0):
                 raise ExperimentFailed("the sweep controller did not come up within 30 s")
-            g.spin_for(1.0)  # let the recorder discover the sweep topics before the twin speeds up
+
+            # the recorder (beside this graph) must be subscribed to the sweep topics before the
+            # twin speeds up
+            def recorder_on_sweep() -> bool:
+                check()
+                return all(
+                    g.node.count_subscribers(t) >= 2 for t in ("/sweep/status", "/sweep/result")
+                )
+
+            if not g.spin_until(recorder_on_sweep, 30.0):
+                raise ExperimentFailed(
+                    "the recorder did not subscribe to the sweep topics within 30 s"
+                )
             set_time_scale(g, 0.0)
             last = ""
             while not results:
@@ -146,7 +162,9 @@ def run(
                         last = line
             if not quiet:
                 print()
-            g.spin_for(1.0)  # the latched result reaches the recorder too
+            # the latched messages must be in the bag before their publishers stop
+            latched = ["/sweep/result"] + (["/gearing/schedule"] if "gearing node" in procs else [])
+            wait_until_recorded(g, diagnostics, latched, check, 30.0)
     finally:
         for name in ("sweep controller", "gearing node", "sim node", "recorder"):
             if name in procs:
@@ -156,6 +174,31 @@ def run(
             f"the recorder failed (code {rec.proc.returncode}):\n{rec.log()[-2000:]}"
         )
     return bag_dir
+
+
+def wait_until_recorded(
+    g: Graph,
+    diagnostics: list[DiagnosticArray],
+    topics: list[str],
+    check: Callable[[], None],
+    timeout: float,
+) -> None:
+    """Spin until the recorder's /diagnostics say each of ``topics`` has a message in the bag."""
+
+    def recorded() -> bool:
+        check()
+        seen: dict[str, int] = {}
+        for msg in diagnostics:
+            for t in topics:
+                n = recorded_count(msg, t)
+                if n is not None:
+                    seen[t] = max(seen.get(t, 0), n)
+        return all(seen.get(t, 0) >= 1 for t in topics)
+
+    if not g.spin_until(recorded, timeout):
+        raise ExperimentFailed(
+            f"the recorder did not report {', '.join(topics)} in the bag within {timeout:.0f} s"
+        )
 
 
 def set_time_scale(g: Graph, scale: float) -> None:

@@ -7,6 +7,11 @@ they appear; each is subscribed with QoS compatible with its publishers (reliabl
 transient local if they all are, so latched results are kept). log_time is the reception time,
 publish_time the source timestamp; publication sequence numbers count what was published but not
 received ("lost", in metadata.yaml's custom_data). SIGINT or SIGTERM finalises the bag.
+
+While it runs it reports on /diagnostics (diagnostic_msgs/DiagnosticArray, twice a second) a status
+named ``rollwing_recorder`` whose values are the bag path and, per topic, ``received <topic>`` and
+``lost <topic>``: so a test script can confirm that a message is in the bag before it stops the
+publisher (the experiment does this for the latched sweep result).
 """
 
 from __future__ import annotations
@@ -19,6 +24,7 @@ import time
 from typing import Any
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
@@ -114,6 +120,36 @@ class Recorder:
         self.received += n
         return n
 
+    def status(self) -> DiagnosticArray:
+        """What is in the bag so far, per topic (see the module docstring)."""
+        values = [KeyValue(key="bag", value=str(self.writer.dir))]
+        for info in self.writer.topics.values():
+            values.append(KeyValue(key=f"received {info.name}", value=str(info.count)))
+            values.append(KeyValue(key=f"lost {info.name}", value=str(info.lost)))
+        lost = sum(t.lost for t in self.writer.topics.values())
+        st = DiagnosticStatus(
+            level=DiagnosticStatus.WARN if lost else DiagnosticStatus.OK,
+            name="rollwing_recorder",
+            message=f"{self.received} messages on {len(self.writer.topics)} topics, {lost} lost",
+            hardware_id=str(self.writer.dir),
+            values=values,
+        )
+        msg = DiagnosticArray(status=[st])
+        msg.header.stamp = self.node.get_clock().now().to_msg()
+        return msg
+
+
+def recorded_count(msg: DiagnosticArray, topic: str) -> int | None:
+    """From a /diagnostics message: how many messages of ``topic`` the recorder has written, or None
+    if the message is not the recorder's or the topic is not (yet) recorded."""
+    for st in msg.status:
+        if st.name != "rollwing_recorder":
+            continue
+        for kv in st.values:
+            if kv.key == f"received {topic}":
+                return int(kv.value)
+    return None
+
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
@@ -148,8 +184,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"rollwing_recorder: {err}", file=sys.stderr)
         return 2
     rec = Recorder(node, writer, args.topics)
+    pub_status = node.create_publisher(DiagnosticArray, "diagnostics", 10)
     t_end = time.monotonic() + args.duration if args.duration > 0 else float("inf")
-    next_discover = next_flush = 0.0
+    next_discover = next_flush = next_status = 0.0
     try:
         while not stop["flag"] and time.monotonic() < t_end:
             now = time.monotonic()
@@ -161,6 +198,9 @@ def main(argv: list[str] | None = None) -> int:
             if now >= next_flush:
                 writer.flush()
                 next_flush = now + 0.5
+            if now >= next_status:
+                pub_status.publish(rec.status())
+                next_status = now + 0.5
         rec.drain()
     finally:
         for info in writer.topics.values():

@@ -171,3 +171,37 @@ def test_replay_gives_same_messages_in_order_with_timing_and_qos(tmp_path: Path)
     assert arr[-1] == pytest.approx(span, rel=0.05)
     assert np.percentile(np.abs(arr - rec_t), 95) < 0.05 * span
     assert latched == []  # /sweep/result lies beyond the first 6 s of the bag
+
+
+def test_recorder_reports_what_is_in_the_bag_on_diagnostics(tmp_path: Path) -> None:
+    """A latched message published before the recorder starts is recorded, and the recorder's
+    /diagnostics say so (the experiment waits for this before it stops the publishers)."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.qos import QoSProfile
+    from std_msgs.msg import String
+
+    from rollwing_ros.nodes.qos import LATCHED
+    from rollwing_ros.recorder import recorded_count
+
+    domain = fresh_domain_id()
+    bag = tmp_path / "latched"
+    rec = NodeProcess("rollwing_ros.recorder", ["--output", str(bag)], domain_id=domain)
+    with Graph(domain) as g:
+        pub = g.node.create_publisher(String, "/latched_note", LATCHED)
+        pub.publish(String(data="before the recorder"))
+        diag = g.collect(DiagnosticArray, "/diagnostics", QoSProfile(depth=50))
+        try:
+            rec.start()
+
+            def counted() -> int:
+                return max(
+                    (n for m in diag if (n := recorded_count(m, "/latched_note")) is not None),
+                    default=0,
+                )
+
+            assert g.spin_until(lambda: counted() >= 1, 30.0)
+            assert counted() == 1
+        finally:
+            rec.stop()
+    data = read_bag(bag, ["/latched_note"])
+    assert [m.data for _, m in data.topic("/latched_note")] == ["before the recorder"]
