@@ -6,7 +6,10 @@ the surfaces and the spring, judges from the R30A channel when each point is ste
     /sweep/status  rollwing_msgs/SweepStatus  (reliable, at every R30A window check)
     /sweep/result  rollwing_msgs/SweepResult  (reliable, transient local: latched)
 
-Its clock is the R30A stamps, so it runs unchanged in real time and in the twin's sim time.
+Its clock is the R30A stamps, so it runs unchanged in real time and in the twin's sim time. It
+judges from R30A samples spaced at least 1/judge_rate apart in stamp time (default 200 Hz), taken
+raw from the channel by a rollwing_ros.nodes.sampler.StampSampler: at the twin's sim-time rates
+(over 10^4 samples per second of wall time) a callback per sample would take a core from the twin.
 """
 
 from __future__ import annotations
@@ -15,8 +18,9 @@ import math
 import sys
 from collections import deque
 
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import QoSProfile, QoSReliabilityPolicy
 from rollwing_msgs.msg import (
     R30AChannel,
     SurfaceCommand,
@@ -30,6 +34,7 @@ from std_srvs.srv import SetBool
 
 from rollwing_ros.nodes import qos
 from rollwing_ros.nodes.runner import run_node
+from rollwing_ros.nodes.sampler import StampSampler
 from rollwing_ros.sweep.analysis import SteadyPoint, is_steady, summarise
 from rollwing_ros.sweep.profile import ProfileError, RampProfile, load_profile
 
@@ -45,19 +50,32 @@ class SweepNode(Node):
         super().__init__("rollwing_sweep")
         self.declare_parameter("profile", "r0_flexible")
         self.declare_parameter("span", 0.1016)  # l, m: for p l / U in the points
+        self.declare_parameter(
+            "judge_rate",
+            200.0,
+            ParameterDescriptor(
+                description="R30A samples judged per second of stamp time, Hz (1 to 100000)",
+                dynamic_typing=True,
+            ),
+        )
         self.profile: RampProfile = load_profile(self.get_parameter("profile").value)
         self.span = float(self.get_parameter("span").value)
+        judge_rate = self.get_parameter("judge_rate").value
+        if not (
+            isinstance(judge_rate, int | float)
+            and not isinstance(judge_rate, bool)
+            and 1.0 <= judge_rate <= 1e5
+        ):
+            raise ValueError(
+                f"judge_rate {judge_rate!r}: must be a number of Hz within [1, 100000]"
+            )
         self.points = self.profile.points()
         self.pub_tunnel = self.create_publisher(TunnelCommand, "tunnel/command", qos.RELIABLE)
         self.pub_surfaces = self.create_publisher(SurfaceCommand, "surfaces/command", qos.RELIABLE)
         self.pub_status = self.create_publisher(SweepStatus, "sweep/status", qos.RELIABLE)
         self.pub_result = self.create_publisher(SweepResult, "sweep/result", qos.LATCHED)
-        self.create_subscription(
-            R30AChannel,
-            "r30a",
-            self.on_r30a,
-            QoSProfile(depth=200, reliability=QoSReliabilityPolicy.BEST_EFFORT),
-        )
+        self.r30a = StampSampler(self, R30AChannel, "r30a", judge_rate)
+        self.create_timer(0.01, self.take_r30a, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.create_subscription(TunnelState, "tunnel/state", self.on_tunnel, qos.SENSOR)
         self.lock_client = self.create_client(SetBool, "sim/lock_spring")
         self.phase = "waiting for the rig"
@@ -78,6 +96,10 @@ class SweepNode(Node):
     def on_tunnel(self, msg: TunnelState) -> None:
         self.airspeed = msg.airspeed
         self.setpoint_seen = msg.airspeed_setpoint
+
+    def take_r30a(self) -> None:
+        for msg in self.r30a.take():
+            self.on_r30a(msg)
 
     def on_r30a(self, msg: R30AChannel) -> None:
         t = _t(msg)
@@ -211,7 +233,7 @@ class SweepNode(Node):
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point."""
-    return run_node(SweepNode, "rollwing_sweep", argv, (ProfileError,))
+    return run_node(SweepNode, "rollwing_sweep", argv, (ProfileError, ValueError))
 
 
 if __name__ == "__main__":
