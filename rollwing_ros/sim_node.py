@@ -39,6 +39,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from rollwing_ros.aeroelastic.config import ConfigError, load_config
 from rollwing_ros.nodes import qos, rig_params
+from rollwing_ros.nodes.inbox import Inbox
 from rollwing_ros.nodes.runner import run_node
 from rollwing_ros.rig.rig import CommandRejected, Rig
 from rollwing_ros.rig.tunnel import TunnelModel
@@ -103,8 +104,12 @@ class SimNode(Node):
         self.pub_wing = self.create_publisher(WingState, "wing/state", sensor_qos)
         self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", 10)
         self.pub_clock = self.create_publisher(Clock, "clock", 10) if self.own_clock else None
-        self.create_subscription(TunnelCommand, "tunnel/command", self.on_tunnel, qos.RELIABLE)
-        self.create_subscription(SurfaceCommand, "surfaces/command", self.on_surfaces, qos.RELIABLE)
+        # Commands are polled by the loop after every chunk (poll_commands), not served by the
+        # executor, so that they take effect within one chunk of sim time at any time scale.
+        self.commands = (
+            (Inbox(self, TunnelCommand, "tunnel/command", qos.RELIABLE), self.on_tunnel),
+            (Inbox(self, SurfaceCommand, "surfaces/command", qos.RELIABLE), self.on_surfaces),
+        )
         self.create_service(Trigger, "sim/reset", self.on_reset)
         self.create_service(SetBool, "sim/lock_spring", self.on_lock)
         self.add_on_set_parameters_callback(self.on_parameters)
@@ -124,6 +129,12 @@ class SimNode(Node):
         self.rejected[kind] += 1
         self.last_rejection = f"{kind}: {reason}"
         self.get_logger().warning(f"rejected {kind} command: {reason}")
+
+    def poll_commands(self) -> None:
+        """Apply every tunnel and surface command that has arrived, in order."""
+        for inbox, handle in self.commands:
+            for msg in inbox.take():
+                handle(msg)
 
     def on_tunnel(self, msg: TunnelCommand) -> None:
         try:
@@ -285,10 +296,11 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
     rate = 0.0
     while rclpy.ok():
         scale = node.time_scale
+        node.poll_commands()
         node.publish_chunk(max(chunk, 0.02) if scale == 0.0 else chunk * min(max(scale, 1.0), 20.0))
         now = time.monotonic()
         if now >= next_spin:
-            # Serve one pending command, service or parameter request. Building the wait set
+            # Serve one pending service or parameter request. Building the wait set
             # costs about a millisecond, so this runs once per spin period of wall time.
             executor.spin_once(timeout_sec=0.0)
             next_spin = now + (0.005 if scale == 1.0 else 0.02)

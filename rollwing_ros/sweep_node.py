@@ -8,7 +8,7 @@ the surfaces and the spring, judges from the R30A channel when each point is ste
 
 Its clock is the R30A stamps, so it runs unchanged in real time and in the twin's sim time. It
 judges from R30A samples spaced at least 1/judge_rate apart in stamp time (default 200 Hz), taken
-raw from the channel by a rollwing_ros.nodes.sampler.StampSampler: at the twin's sim-time rates
+raw from the channel by a rollwing_ros.nodes.inbox.StampSampler: at the twin's sim-time rates
 (over 10^4 samples per second of wall time) a callback per sample would take a core from the twin.
 """
 
@@ -33,8 +33,8 @@ from rollwing_msgs.msg import (
 from std_srvs.srv import SetBool
 
 from rollwing_ros.nodes import qos
+from rollwing_ros.nodes.inbox import StampSampler
 from rollwing_ros.nodes.runner import run_node
-from rollwing_ros.nodes.sampler import StampSampler
 from rollwing_ros.sweep.analysis import SteadyPoint, is_steady, summarise
 from rollwing_ros.sweep.profile import ProfileError, RampProfile, load_profile
 

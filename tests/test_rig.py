@@ -162,5 +162,102 @@ def test_r30a_rate_decays_when_the_wing_stops_near_an_extreme() -> None:
     phi = np.where(t < t_stop, p0 * t - 0.5 * decel * t**2, stop)
     b = ch.sample_batch(t, phi)
     assert abs(np.mean(b.roll_rate[-1000:])) < 0.05
-    # Within the flat zone one channel cannot tell 85 from 95 deg: the angle is in the zone.
-    assert abs(np.sin(b.angle[-1])) > 0.95
+    # It never reached the extreme at 90 deg: the track is at 85, not at the mirror 95 deg.
+    assert b.angle[-1] == pytest.approx(stop, abs=0.03)
+
+
+def _stop_and_go(p0: float, stop: float, p_after: float, fs: float) -> tuple[np.ndarray, ...]:
+    """Roll at p0, decelerate uniformly to rest at ``stop`` (rad), rest 1 s, accelerate to
+    p_after in 0.5 s and roll on for 2 s: the true angle at ``fs`` Hz, and the starting angle."""
+    t_pre, t_dec, t_hold, t_acc, t_run = 1.0, 1.5, 1.0, 0.5, 2.0
+    t = np.arange(1, int((t_pre + t_dec + t_hold + t_acc + t_run) * fs) + 1) / fs
+    start = stop - p0 * t_pre - 0.5 * p0 * t_dec
+    s1 = np.clip(t - t_pre, 0.0, t_dec)
+    s2 = np.clip(t - t_pre - t_dec - t_hold, 0.0, t_acc)
+    s3 = np.clip(t - t_pre - t_dec - t_hold - t_acc, 0.0, None)
+    phi = (
+        start
+        + p0 * np.minimum(t, t_pre)
+        + p0 * s1
+        - 0.5 * p0 / t_dec * s1**2
+        + 0.5 * p_after / t_acc * s2**2
+        + p_after * s3
+    )
+    return t, phi, np.array(start)
+
+
+@pytest.mark.parametrize("fs", [1000.0, 100.0])
+@pytest.mark.parametrize("stop_deg", [78.0, 84.0, "edge-", "edge+", 96.0, 102.0])
+@pytest.mark.parametrize("p0", [2.0, -0.5])
+@pytest.mark.parametrize("p_after", [-3.0, 3.0])
+def test_r30a_keeps_the_sign_when_the_wing_stops_in_the_flat_zone_and_starts_again(
+    fs: float, stop_deg: float | str, p0: float, p_after: float
+) -> None:
+    """Stopping short of the extreme at 90 deg or beyond it, down to 0.5 deg outside the band
+    where it is ambiguous ("edge-", "edge+"), then turning back or going on: one channel reads
+    the same there either way, and only the passages through the peak tell which. The roll rate
+    after the restart has the true sign and value."""
+    ch = R30AChannel(R30AModel(sample_rate=fs), seed=11)
+    edge = math.degrees(ch.ambiguous_half_width()) + 0.5
+    deg = {"edge-": 90.0 - edge, "edge+": 90.0 + edge}.get(str(stop_deg), stop_deg)
+    stop = math.copysign(math.radians(float(deg)), p0) + 2.0 * math.pi
+    t, phi, start = _stop_and_go(p0, stop, p_after, fs)
+    ch.reset(float(start))
+    b = ch.sample_batch(t, phi)
+    assert np.mean(b.roll_rate[-int(fs) :]) == pytest.approx(p_after, rel=0.02)
+    assert b.angle[-1] == pytest.approx(phi[-1], abs=0.05)
+
+
+def test_r30a_tracks_a_slow_roll_through_the_flat_zone_without_losing_a_turn() -> None:
+    ch = R30AChannel(R30AModel(), seed=2)
+    t = np.arange(1, 40001) * 1e-3
+    p = 0.2  # rad/s: about 2.5 s in each flat zone
+    b = ch.sample_batch(t, p * t)
+    assert b.angle[-1] == pytest.approx(p * t[-1], abs=0.05)
+    assert np.percentile(np.abs(b.roll_rate[2000:] - p), 99) < 0.05
+
+
+def test_r30a_ambiguous_band_is_a_few_degrees_and_widens_at_low_sample_rates() -> None:
+    fast = math.degrees(R30AChannel(R30AModel(sample_rate=1000.0)).ambiguous_half_width())
+    slow = math.degrees(R30AChannel(R30AModel(sample_rate=100.0)).ambiguous_half_width())
+    assert 1.0 < fast < slow < 5.0
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_r30a_sign_follows_the_wing_through_the_friction_band_at_reversal(cfg, seed: int) -> None:
+    """r = -1, the tunnel ramped slowly from 18 to 27 m/s and back: the wing rolls one way, stops in
+    the friction band around reversal (wherever on the dial friction holds it), and rolls the other
+    way. The R30A's roll rate keeps the sign of the true one at every sample where the wing rolls."""
+    rig = Rig(cfg, twin_from_dict(cfg.extra["twin"]), seed=seed)
+    rig.set_surfaces(math.radians(5.0), -math.radians(5.0))
+    rig.set_tunnel(TunnelModel(time_constant=0.0, max_rate=0.25, max_speed=40.0))
+    rig.set_airspeed(18.0)
+    rig.advance(80.0)
+    signs = set()
+    checked = 0
+    for target in (27.0, 18.0):
+        rig.set_airspeed(target)
+        for _ in range(900):
+            b = rig.advance(0.05)
+            true_rate = Rig.rep103_roll(rig.state().roll_rate)
+            if abs(true_rate) > 0.5:
+                assert np.sign(b.roll_rate[-1]) == np.sign(true_rate), (rig.time, true_rate)
+                signs.add(float(np.sign(true_rate)))
+                checked += 1
+    assert signs == {-1.0, 1.0} and checked > 500
+
+
+@pytest.mark.parametrize("fs", [1000.0, 100.0])
+@pytest.mark.parametrize("p_final", [30.0, 100.0, -60.0])
+def test_r30a_follows_a_wing_spinning_up_to_high_rates(fs: float, p_final: float) -> None:
+    """From rest to p_final in 2 s: at 100 Hz and 30 rad/s a sample steps 17 deg, more than the
+    flat zone's half-width, so the zone is crossed in one or two samples."""
+    ch = R30AChannel(R30AModel(sample_rate=fs), seed=4)
+    t = np.arange(1, int(6 * fs) + 1) / fs
+    phi = np.where(t < 2.0, 0.25 * p_final * t**2, p_final + p_final * (t - 2.0))
+    b = ch.sample_batch(t, phi)
+    assert np.mean(b.roll_rate[-int(fs) :]) == pytest.approx(p_final, rel=1e-3)
+    assert b.angle[-1] == pytest.approx(phi[-1], abs=0.05)
+    true_rate = np.where(t < 2.0, 0.5 * p_final * t, p_final)
+    moving = np.abs(true_rate) > 1.0
+    assert np.all(np.sign(b.roll_rate[moving]) == np.sign(true_rate[moving]))

@@ -9,8 +9,8 @@ import pytest
 from rclpy.serialization import serialize_message
 from rollwing_msgs.msg import R30AChannel
 
+from rollwing_ros.nodes.inbox import StampSampler, cdr_header_stamp
 from rollwing_ros.nodes.qos import SENSOR_RELIABLE
-from rollwing_ros.nodes.sampler import StampSampler, cdr_header_stamp
 from rollwing_ros.participant import Graph, fresh_domain_id
 
 pytestmark = pytest.mark.ros

@@ -43,4 +43,5 @@ twin:
     adc_range: 10.0           # V (bipolar)
     noise_rms: 0.001          # V at the ADC
     excitation_noise_rms: 0.001
+    excitation_filter_time: 0.1   # s, low-pass on the excitation reference
     rate_bandwidth: 10.0      # Hz, alpha-beta tracker

@@ -243,6 +243,13 @@ SPECS: tuple[ParamSpec, ...] = (
         *_sub("r30a", "excitation_noise_rms"),
     ),
     ParamSpec(
+        "r30a.excitation_filter_time",
+        "time constant of the conditioner's low-pass on its excitation reference, s (0: none)",
+        0.0,
+        10.0,
+        *_sub("r30a", "excitation_filter_time"),
+    ),
+    ParamSpec(
         "r30a.rate_bandwidth",
         "roll-rate tracker bandwidth, Hz",
         0.01,

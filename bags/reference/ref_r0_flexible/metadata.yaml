@@ -2,33 +2,11 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 18615803491
+    nanoseconds: 15530578613
   starting_time:
-    nanoseconds_since_epoch: 1797127313064138855
-  message_count: 156493
+    nanoseconds_since_epoch: 1797134244228991135
+  message_count: 106416
   topics_with_message_count:
-  - topic_metadata:
-      name: /clock
-      type: rosgraph_msgs/msg/Clock
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
-    message_count: 42243
   - topic_metadata:
       name: /diagnostics
       type: diagnostic_msgs/msg/DiagnosticArray
@@ -50,7 +28,29 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_5a8a36efb05fb25070fa0fb3810290c0e6cd4862b54a8fb975a1ee8dc55a333e
-    message_count: 18
+    message_count: 47
+  - topic_metadata:
+      name: /clock
+      type: rosgraph_msgs/msg/Clock
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_692f7a66e93a3c83e71765d033b60349ba68023a8c689a79e48078bcb5c58564
+    message_count: 28983
   - topic_metadata:
       name: /r30a
       type: rollwing_msgs/msg/R30AChannel
@@ -58,7 +58,7 @@ rosbag2_bagfile_information:
       offered_qos_profiles:
       - history: unknown
         depth: 0
-        reliability: best_effort
+        reliability: reliable
         durability: volatile
         deadline:
           sec: 9223372036
@@ -72,7 +72,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_d8f9e4d1db652b7adc2a45dbb664953f31e042d2782cf179e1b60ea68ddfdb8e
-    message_count: 84765
+    message_count: 57952
   - topic_metadata:
       name: /tunnel/state
       type: rollwing_msgs/msg/TunnelState
@@ -94,7 +94,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_d86ddb9073a5bd4d777454a635b9ac7120a76cf3a1028c0ffb1b20becce5a81d
-    message_count: 14058
+    message_count: 9616
   - topic_metadata:
       name: /wing/state
       type: rollwing_msgs/msg/WingState
@@ -102,7 +102,7 @@ rosbag2_bagfile_information:
       offered_qos_profiles:
       - history: unknown
         depth: 0
-        reliability: best_effort
+        reliability: reliable
         durability: volatile
         deadline:
           sec: 9223372036
@@ -116,7 +116,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_2a0c996561630e2e18f596a8dfb4e0fbc592b88841a08bbe2beece0b6f49fc2a
-    message_count: 14058
+    message_count: 9616
   - topic_metadata:
       name: /surfaces/command
       type: rollwing_msgs/msg/SurfaceCommand
@@ -138,7 +138,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_2413baf63096ade4c537e8698164160cffd519199e59b919d7af9bc0ddfc3b7b
-    message_count: 588
+    message_count: 13
   - topic_metadata:
       name: /sweep/result
       type: rollwing_msgs/msg/SweepResult
@@ -182,7 +182,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_9d6be873ecd0c77e40f5017711857562b377651f2a4f4707876ab99b972a777b
-    message_count: 116
+    message_count: 117
   - topic_metadata:
       name: /tunnel/command
       type: rollwing_msgs/msg/TunnelCommand
@@ -204,7 +204,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a1fb8eeef63f019373da4764e2ba951c98d7cc0cc8ae974080b5db0961898b05
-    message_count: 646
+    message_count: 71
   compression_format: ''
   compression_mode: ''
   relative_file_paths:
@@ -212,27 +212,27 @@ rosbag2_bagfile_information:
   files:
   - path: ref_r0_flexible_0.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797127313064138855
+      nanoseconds_since_epoch: 1797134244228991135
     duration:
-      nanoseconds: 18615803491
-    message_count: 156493
+      nanoseconds: 15530578613
+    message_count: 106416
   custom_data:
-    rollwing.received/clock: '42243'
+    rollwing.received/diagnostics: '47'
+    rollwing.lost/diagnostics: '120'
+    rollwing.received/clock: '28983'
     rollwing.lost/clock: '0'
-    rollwing.received/diagnostics: '18'
-    rollwing.lost/diagnostics: '0'
-    rollwing.received/r30a: '84765'
+    rollwing.received/r30a: '57952'
     rollwing.lost/r30a: '0'
-    rollwing.received/tunnel/state: '14058'
+    rollwing.received/tunnel/state: '9616'
     rollwing.lost/tunnel/state: '0'
-    rollwing.received/wing/state: '14058'
+    rollwing.received/wing/state: '9616'
     rollwing.lost/wing/state: '0'
-    rollwing.received/surfaces/command: '588'
+    rollwing.received/surfaces/command: '13'
     rollwing.lost/surfaces/command: '0'
     rollwing.received/sweep/result: '1'
     rollwing.lost/sweep/result: '0'
-    rollwing.received/sweep/status: '116'
+    rollwing.received/sweep/status: '117'
     rollwing.lost/sweep/status: '0'
-    rollwing.received/tunnel/command: '646'
+    rollwing.received/tunnel/command: '71'
     rollwing.lost/tunnel/command: '0'
   ros_distro: jazzy

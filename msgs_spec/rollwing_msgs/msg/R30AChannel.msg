@@ -23,7 +23,8 @@ std_msgs/Header header
 # Demodulated transducer output voltage, V.
 float64 output_voltage
 
-# RMS excitation voltage applied to the transducer primary, V.
+# RMS excitation voltage applied to the transducer primary, as the conditioner
+# measures it: the low-pass filtered reference it divides the output by, V.
 float64 excitation_voltage
 
 # Raw ADC count of the demodulated output (signed, two's complement), counts.
