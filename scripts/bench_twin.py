@@ -6,6 +6,9 @@ Measures, with the sim node as a separate process in a private domain:
     jitter of inter-arrival times at a subscriber (percentiles);
   * the largest sim-time speed-up (own clock, as fast as possible) with the ROM and with the full
     model, at U = 15 and 25 m/s, with a subscriber on /r30a (target at least 20x);
+  * in sim time as fast as possible, how long (in sim time) a tunnel command takes to reach the
+    rig: from the last /clock seen when it is sent to the first /tunnel/state with the new setpoint
+    (an upper bound: /clock reaches the benchmark late too; /tunnel/state comes every 0.02 s);
   * the rig alone (no ROS) in the same run, for the share of the physics.
 
 Usage: python scripts/bench_twin.py [--seconds S]
@@ -19,7 +22,8 @@ import time
 
 import numpy as np
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rollwing_msgs.msg import R30AChannel, TunnelCommand
+from rollwing_msgs.msg import R30AChannel, TunnelCommand, TunnelState
+from rosgraph_msgs.msg import Clock
 
 from rollwing_ros.aeroelastic.config import load_config
 from rollwing_ros.launcher import NodeProcess
@@ -62,6 +66,34 @@ def run_node(
     finally:
         sim.stop()
     return first, arrivals, stamps
+
+
+def command_latency(params: list[str], commands: int) -> list[float]:
+    """Sim-time delay from sending each of ``commands`` setpoints to the rig taking it."""
+    sim = NodeProcess("rollwing_ros.sim_node", ["--ros-args", *params], domain_id=DOMAIN).start()
+    delays: list[float] = []
+    try:
+        with Graph(DOMAIN) as g:
+            clock = g.collect(Clock, "/clock", QoSProfile(depth=10))
+            state = g.collect(TunnelState, "/tunnel/state")
+            g.spin_until(lambda: bool(clock) and bool(state), 20.0)
+            for k in range(commands):
+                target = 10.0 + (k % 7)
+                state.clear()
+                t_sent = clock[-1].clock.sec + 1e-9 * clock[-1].clock.nanosec
+                g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=target))
+
+                def taken(target: float = target) -> bool:
+                    return any(m.airspeed_setpoint == target for m in state)
+
+                if not g.spin_until(taken, 10.0):
+                    continue
+                m = next(m for m in state if m.airspeed_setpoint == target)
+                delays.append(m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec - t_sent)
+                g.spin_for(0.05)
+    finally:
+        sim.stop()
+    return delays
 
 
 def main() -> None:
@@ -108,6 +140,17 @@ def main() -> None:
                 f"== sim time as fast as possible, {model}, U = {u} m/s: speed-up {speed:.1f}x real time "
                 f"(target >= 20x); {len(st) / (st[-1] - st[0]) / 1e3:.2f} of the samples received"
             )
+
+    delays = np.array(
+        command_latency(
+            ["-p", "aero_model:=rom", "-p", "own_clock:=true", "-p", "time_scale:=0.0", *fast], 40
+        )
+    )
+    print(
+        f"== sim time as fast as possible, rom: a tunnel command reaches the rig after "
+        f"median {np.median(delays):.3f} s, p90 {np.percentile(delays, 90):.3f} s, max "
+        f"{delays.max():.3f} s of sim time ({len(delays)} commands)"
+    )
 
     cfg = load_config("experimental_rig")
     for model in ("rom", "full"):
