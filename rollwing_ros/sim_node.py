@@ -39,6 +39,7 @@ from std_srvs.srv import SetBool, Trigger
 
 from rollwing_ros.aeroelastic.config import ConfigError, load_config
 from rollwing_ros.nodes import qos, rig_params
+from rollwing_ros.nodes.cdr_batch import R30ACdr
 from rollwing_ros.nodes.inbox import Inbox
 from rollwing_ros.nodes.runner import run_node
 from rollwing_ros.rig.rig import CommandRejected, Rig
@@ -114,8 +115,7 @@ class SimNode(Node):
         self.create_service(SetBool, "sim/lock_spring", self.on_lock)
         self.add_on_set_parameters_callback(self.on_parameters)
         self._next_state = 0.0
-        self._r30a_msg = R30AChannel()
-        self._r30a_msg.header.frame_id = "r30a"
+        self._r30a_cdr = R30ACdr("r30a")
         f = self.rig.friction
         self.get_logger().info(
             f"rig '{cfg.name}' ready: {twin.aero_model} model, {self.rig.steady.lattice.n_unknowns} "
@@ -203,22 +203,24 @@ class SimNode(Node):
     def publish_chunk(self, duration: float) -> None:
         """Advance the rig and publish what happened meanwhile."""
         batch = self.rig.advance(duration)
-        msg = self._r30a_msg
+        cdr = self._r30a_cdr
+        data = cdr.serialize(
+            self.origin + batch.stamp,
+            batch.output_voltage,
+            batch.excitation_voltage,
+            batch.adc_code,
+            batch.angle,
+            batch.roll_rate,
+            batch.status,
+        )
         pub = self.pub_r30a.publish
-        origin = self.origin
-        for i in range(len(batch)):
-            msg.header.stamp = stamp(origin + float(batch.stamp[i]))
-            msg.output_voltage = float(batch.output_voltage[i])
-            msg.excitation_voltage = float(batch.excitation_voltage[i])
-            msg.adc_code = int(batch.adc_code[i])
-            msg.angle = float(batch.angle[i])
-            msg.roll_rate = float(batch.roll_rate[i])
-            msg.status = int(batch.status[i])
-            pub(msg)
+        size = cdr.size
+        for i in range(0, len(data), size):
+            pub(data[i : i + size])
         self.published += len(batch)
         t = self.rig.time
         if self.pub_clock is not None:
-            self.pub_clock.publish(Clock(clock=stamp(origin + t)))
+            self.pub_clock.publish(Clock(clock=stamp(self.origin + t)))
         if t >= self._next_state:
             self._next_state = t + self.state_period
             self.publish_state()

@@ -1,0 +1,112 @@
+"""Serialise a batch of R30A samples to CDR in one vectorised pass, for publishing as bytes.
+
+The twin publishes the R30A channel at 1 kHz of sim time, many thousands of messages per second of
+wall time when it runs faster than real time. Filling an rclpy message and letting rclpy convert
+and serialise it costs about 9 us a message; publishing ready CDR bytes costs about 1.5 us. The
+layout of rollwing_msgs/R30AChannel (with a fixed frame_id) does not change from one message to the
+next, so :class:`R30ACdr` finds each field's byte offset once, by serialising probe messages with
+rclpy itself, and then writes a whole batch into a numpy structured array with those offsets. The
+bytes are rclpy's except for the alignment padding, which rclpy leaves uninitialised and this
+writes as zeros (tests/test_cdr_batch.py compares them and deserialises them with rclpy), so every
+subscriber, the recorder and any bag reader see the same messages as before.
+"""
+
+from __future__ import annotations
+
+import struct
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from rclpy.serialization import serialize_message
+from rollwing_msgs.msg import R30AChannel
+
+#: (field, numpy little-endian format, struct format) of every value written per sample.
+FIELDS = (
+    ("sec", "<i4", "<i"),
+    ("nanosec", "<u4", "<I"),
+    ("output_voltage", "<f8", "<d"),
+    ("excitation_voltage", "<f8", "<d"),
+    ("adc_code", "<i4", "<i"),
+    ("angle", "<f8", "<d"),
+    ("roll_rate", "<f8", "<d"),
+    ("status", "u1", "<B"),
+)
+
+
+def _probe(frame_id: str, **values: Any) -> bytes:
+    m = R30AChannel()
+    m.header.frame_id = frame_id
+    m.header.stamp.sec = values.pop("sec", 0)
+    m.header.stamp.nanosec = values.pop("nanosec", 0)
+    for k, v in values.items():
+        setattr(m, k, v)
+    return bytes(serialize_message(m))
+
+
+class R30ACdr:
+    """CDR bytes of R30AChannel messages with frame ``frame_id``, a batch at a time."""
+
+    def __init__(self, frame_id: str):
+        self.frame_id = frame_id
+        self.template = _probe(frame_id)
+        if self.template[1] != 1:
+            raise ValueError("expected little-endian CDR from rclpy")
+        self.size = len(self.template)
+        offsets = []
+        for name, _, fmt in FIELDS:
+            # A value whose bytes cannot occur elsewhere in the message marks the field.
+            size = struct.calcsize(fmt)
+            marker = struct.unpack(fmt, bytes([0xA5] * (size - 1) + [0x25]))[0]
+            data = _probe(frame_id, **{name: marker})
+            diff = [i for i in range(self.size) if data[i] != self.template[i]]
+            packed = struct.pack(fmt, marker)
+            at = diff[0] if diff else -1
+            if not diff or data[at : at + len(packed)] != packed or diff[-1] >= at + len(packed):
+                raise ValueError(f"cannot locate R30AChannel.{name} in its CDR layout")
+            offsets.append(at)
+        self.dtype = np.dtype(
+            {
+                "names": [f[0] for f in FIELDS],
+                "formats": [f[1] for f in FIELDS],
+                "offsets": offsets,
+                "itemsize": self.size,
+            }
+        )
+        # What is not a field, the encapsulation header or the frame_id is alignment padding,
+        # which rclpy leaves uninitialised: zero it, as a deterministic CDR writer does.
+        meaning = np.zeros(self.size, dtype=bool)
+        frame = 4 + 8  # encapsulation header, stamp; then the string's length and characters
+        meaning[: frame + 4 + len(frame_id.encode()) + 1] = True
+        for (_, fmt, _), at in zip(FIELDS, offsets, strict=True):
+            meaning[at : at + np.dtype(fmt).itemsize] = True
+        self.padding = ~meaning
+        template = np.frombuffer(self.template, dtype=np.uint8).copy()
+        template[self.padding] = 0
+        self.template = template.tobytes()
+
+    def serialize(
+        self,
+        stamps: NDArray[np.floating[Any]],
+        output_voltage: NDArray[np.floating[Any]],
+        excitation_voltage: NDArray[np.floating[Any]],
+        adc_code: NDArray[np.integer[Any]],
+        angle: NDArray[np.floating[Any]],
+        roll_rate: NDArray[np.floating[Any]],
+        status: NDArray[np.integer[Any]],
+    ) -> bytes:
+        """The messages back to back, ``self.size`` bytes each; stamps in seconds (>= 0)."""
+        n = stamps.shape[0]
+        buf = np.frombuffer(self.template * n, dtype=np.uint8).copy()
+        out = buf.view(self.dtype)  # writes go into buf, whose padding stays as in the template
+        sec = np.floor(stamps)
+        nsec = np.minimum(np.rint((stamps - sec) * 1e9), 999_999_999)
+        out["sec"] = sec.astype(np.int64)
+        out["nanosec"] = nsec.astype(np.int64)
+        out["output_voltage"] = output_voltage
+        out["excitation_voltage"] = excitation_voltage
+        out["adc_code"] = adc_code
+        out["angle"] = angle
+        out["roll_rate"] = roll_rate
+        out["status"] = status
+        return buf.tobytes()
