@@ -11,7 +11,7 @@ Measures, with the sim node as a separate process in a private domain:
     (an upper bound: /clock reaches the benchmark late too; /tunnel/state comes every 0.02 s);
   * the rig alone (no ROS) in the same run, for the share of the physics.
 
-Usage: python scripts/bench_twin.py [--seconds S]
+Usage: python scripts/bench_twin.py [--seconds S] [--repeats N]
 """
 
 from __future__ import annotations
@@ -101,6 +101,7 @@ def main() -> None:
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
     ap.add_argument("--seconds", type=float, default=5.0)
+    ap.add_argument("--repeats", type=int, default=3, help="runs of each sim-time case")
     args = ap.parse_args()
     fast = ["-p", "tunnel.max_rate:=20.0", "-p", "tunnel.time_constant:=0.1"]
 
@@ -122,23 +123,27 @@ def main() -> None:
 
     for model in ("rom", "full"):
         for u in (15.0, 25.0):
-            _, arr, st = run_node(
-                [
-                    "-p",
-                    f"aero_model:={model}",
-                    "-p",
-                    "own_clock:=true",
-                    "-p",
-                    "time_scale:=0.0",
-                    *fast,
-                ],
-                u,
-                args.seconds,
-            )
-            speed = (st[-1] - st[0]) / (arr[-1] - arr[0])
+            speeds, shares = [], []
+            for _ in range(args.repeats):
+                _, arr, st = run_node(
+                    [
+                        "-p",
+                        f"aero_model:={model}",
+                        "-p",
+                        "own_clock:=true",
+                        "-p",
+                        "time_scale:=0.0",
+                        *fast,
+                    ],
+                    u,
+                    args.seconds,
+                )
+                speeds.append((st[-1] - st[0]) / (arr[-1] - arr[0]))
+                shares.append(len(st) / (st[-1] - st[0]) / 1e3)
             print(
-                f"== sim time as fast as possible, {model}, U = {u} m/s: speed-up {speed:.1f}x real time "
-                f"(target >= 20x); {len(st) / (st[-1] - st[0]) / 1e3:.2f} of the samples received"
+                f"== sim time as fast as possible, {model}, U = {u} m/s: speed-up median "
+                f"{np.median(speeds):.1f}x real time (min {min(speeds):.1f}, max {max(speeds):.1f}; "
+                f"target >= 20x); {np.median(shares):.2f} of the samples received"
             )
 
     delays = np.array(
