@@ -53,18 +53,7 @@ class R30ACdr:
         if self.template[1] != 1:
             raise ValueError("expected little-endian CDR from rclpy")
         self.size = len(self.template)
-        offsets = []
-        for name, _, fmt in FIELDS:
-            # A value whose bytes cannot occur elsewhere in the message marks the field.
-            size = struct.calcsize(fmt)
-            marker = struct.unpack(fmt, bytes([0xA5] * (size - 1) + [0x25]))[0]
-            data = _probe(frame_id, **{name: marker})
-            diff = [i for i in range(self.size) if data[i] != self.template[i]]
-            packed = struct.pack(fmt, marker)
-            at = diff[0] if diff else -1
-            if not diff or data[at : at + len(packed)] != packed or diff[-1] >= at + len(packed):
-                raise ValueError(f"cannot locate R30AChannel.{name} in its CDR layout")
-            offsets.append(at)
+        offsets = [self._locate(frame_id, name, fmt) for name, _, fmt in FIELDS]
         self.dtype = np.dtype(
             {
                 "names": [f[0] for f in FIELDS],
@@ -84,6 +73,22 @@ class R30ACdr:
         template = np.frombuffer(self.template, dtype=np.uint8).copy()
         template[self.padding] = 0
         self.template = template.tobytes()
+
+    def _locate(self, frame_id: str, name: str, fmt: str) -> int:
+        """The byte offset of field ``name``: the one place where three probe messages carrying
+        three distinctive values of it all hold those values' bytes. (rclpy leaves padding bytes
+        uninitialised, so neither a diff against a template nor one probe would do.)"""
+        size = struct.calcsize(fmt)
+        places: set[int] | None = None
+        for fill, last in ((0xA5, 0x25), (0x5A, 0x1A), (0x3C, 0x7E)):
+            marker = struct.unpack(fmt, bytes([fill] * (size - 1) + [last]))[0]
+            data = _probe(frame_id, **{name: marker})
+            packed = struct.pack(fmt, marker)
+            here = {i for i in range(len(data) - size + 1) if data[i : i + size] == packed}
+            places = here if places is None else places & here
+        if places is None or len(places) != 1:
+            raise ValueError(f"cannot locate R30AChannel.{name} in its CDR layout")
+        return places.pop()
 
     def serialize(
         self,
