@@ -99,6 +99,10 @@ class SimNode(Node):
         self.published = 0
         self.origin = 0.0 if self.own_clock else time.time()
 
+        # Reliable sensor streams are paced to what a reader (the recorder) can take.
+        self.sensor_budget = (
+            float(node_values["max_reliable_rate"]) if node_values["reliable_sensors"] else 0.0
+        )
         sensor_qos = qos.SENSOR_RELIABLE if node_values["reliable_sensors"] else qos.SENSOR
         self.pub_r30a = self.create_publisher(R30AChannel, "r30a", sensor_qos)
         self.pub_tunnel = self.create_publisher(TunnelState, "tunnel/state", qos.SENSOR)
@@ -292,6 +296,7 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
     chunk = node.rig.sensor.period
     wall0 = time.monotonic()
     sim0 = node.rig.time
+    sent0 = node.published
     next_diag = wall0
     next_spin = wall0
     count0, wall_c = node.published, wall0
@@ -319,8 +324,15 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
                 time.sleep(delay)
             elif delay < -1.0:  # fell behind by more than a second: do not try to catch up
                 wall0, sim0 = time.monotonic(), node.rig.time
+        elif node.sensor_budget > 0.0:
+            # As fast as possible, but reliable streams no faster than max_reliable_rate.
+            delay = wall0 + (node.published - sent0) / node.sensor_budget - time.monotonic()
+            if delay > 0.0:
+                time.sleep(delay)
+            elif delay < -1.0:
+                wall0, sent0 = time.monotonic(), node.published
         if scale != node.time_scale:
-            wall0, sim0 = time.monotonic(), node.rig.time
+            wall0, sim0, sent0 = time.monotonic(), node.rig.time, node.published
 
 
 def main(argv: list[str] | None = None) -> int:

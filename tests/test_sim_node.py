@@ -261,3 +261,33 @@ def test_services_reset_and_lock_spring_and_params_file(tmp_path: Path) -> None:
             )
     finally:
         sim.stop()
+
+
+def test_reliable_streams_are_paced_to_max_reliable_rate(tmp_path: Path) -> None:
+    """As fast as possible with reliable sensors, the R30A stream stays at or under its budget, so
+    that a reader can take every message (the recorder's lossless test runs at the default)."""
+    R30AChannel, *_ = msgs()
+    from rollwing_ros.nodes.qos import SENSOR_RELIABLE
+
+    domain = fresh_domain_id()
+    sim = start_sim(
+        tmp_path,
+        domain,
+        *SIM_TIME,
+        "-p",
+        "reliable_sensors:=true",
+        "-p",
+        "max_reliable_rate:=2000.0",
+    )
+    try:
+        with Graph(domain) as g:
+            got = g.collect(R30AChannel, "/r30a", SENSOR_RELIABLE)
+            assert g.spin_until(lambda: len(got) > 0, 20.0), sim.log()
+            g.spin_for(0.5)
+            n0, w0 = len(got), time.monotonic()
+            g.spin_for(3.0)
+            rate = (len(got) - n0) / (time.monotonic() - w0)
+    finally:
+        sim.stop()
+    print(f"\nreliable R30A stream paced at {rate:.0f} messages/s (budget 2000)")
+    assert 500.0 < rate < 2000.0 * 1.15

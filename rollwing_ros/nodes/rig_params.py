@@ -291,6 +291,15 @@ NODE_PARAMS: dict[str, tuple[Any, str, float | None, float | None, bool]] = {
         None,
         False,
     ),
+    "max_reliable_rate": (
+        15000.0,
+        "with reliable_sensors, at most this many R30A messages per second of wall time when "
+        "running as fast as possible, so that readers keep up (a reliable keep-last history "
+        "overwrites what a slow reader has not acknowledged)",
+        100.0,
+        1e7,
+        False,
+    ),
 }
 
 
