@@ -6,7 +6,9 @@ drained with take_message in a tight loop instead of executor callbacks. Topics 
 they appear; each is subscribed with QoS compatible with its publishers (reliable if they all are,
 transient local if they all are, so latched results are kept). log_time is the reception time,
 publish_time the source timestamp; publication sequence numbers count what was published but not
-received ("lost", in metadata.yaml's custom_data). SIGINT or SIGTERM finalises the bag.
+received ("lost", in metadata.yaml's custom_data; "n/a" on a topic with more than one publisher,
+since rclpy does not say which publisher a sequence number is from). SIGINT or SIGTERM finalises
+the bag.
 
 While it runs it reports on /diagnostics (diagnostic_msgs/DiagnosticArray, twice a second) a status
 named ``rollwing_recorder`` whose values are the bag path and, per topic, ``received <topic>`` and
@@ -52,6 +54,8 @@ class Recorder:
         self.received = 0
 
     def discover(self) -> None:
+        for info in self.writer.topics.values():
+            info.publishers = max(info.publishers, self.node.count_publishers(info.name))
         for name, types in self.node.get_topic_names_and_types():
             if name in self.writer.topics or name in self.skipped:
                 continue
@@ -83,6 +87,7 @@ class Recorder:
                     for p in pubs
                 ]
                 info = self.writer.add_topic(name, type_name, offered, str(pubs[0].topic_type_hash))
+                info.publishers = len(pubs)
             except (DefinitionError, ImportError, AttributeError, ValueError) as err:
                 self.skipped.add(name)
                 self.node.get_logger().warning(f"not recording {name} ({type_name}): {err}")
@@ -125,8 +130,8 @@ class Recorder:
         values = [KeyValue(key="bag", value=str(self.writer.dir))]
         for info in self.writer.topics.values():
             values.append(KeyValue(key=f"received {info.name}", value=str(info.count)))
-            values.append(KeyValue(key=f"lost {info.name}", value=str(info.lost)))
-        lost = sum(t.lost for t in self.writer.topics.values())
+            values.append(KeyValue(key=f"lost {info.name}", value=lost_text(info)))
+        lost = counted_losses(self.writer.topics.values())
         st = DiagnosticStatus(
             level=DiagnosticStatus.WARN if lost else DiagnosticStatus.OK,
             name="rollwing_recorder",
@@ -137,6 +142,18 @@ class Recorder:
         msg = DiagnosticArray(status=[st])
         msg.header.stamp = self.node.get_clock().now().to_msg()
         return msg
+
+
+def lost_text(info: Any) -> str:
+    """What was published on the topic but not received: a count, or why it cannot be counted."""
+    if info.publishers > 1:
+        return f"n/a ({info.publishers} publishers)"
+    return str(info.lost)
+
+
+def counted_losses(infos: Any) -> int:
+    """The losses over every topic where they can be counted (one publisher)."""
+    return sum(t.lost for t in infos if t.publishers <= 1)
 
 
 def recorded_count(msg: DiagnosticArray, topic: str) -> int | None:
@@ -205,9 +222,9 @@ def main(argv: list[str] | None = None) -> int:
     finally:
         for info in writer.topics.values():
             writer.custom[f"rollwing.received{info.name}"] = str(info.count)
-            writer.custom[f"rollwing.lost{info.name}"] = str(info.lost)
+            writer.custom[f"rollwing.lost{info.name}"] = lost_text(info)
         writer.close()
-        lost = sum(t.lost for t in writer.topics.values())
+        lost = counted_losses(writer.topics.values())
         node.get_logger().info(
             f"bag {writer.dir}: {sum(t.count for t in writer.topics.values())} messages on "
             f"{len(writer.topics)} topics, {lost} lost"

@@ -205,3 +205,34 @@ def test_recorder_reports_what_is_in_the_bag_on_diagnostics(tmp_path: Path) -> N
             rec.stop()
     data = read_bag(bag, ["/latched_note"])
     assert [m.data for _, m in data.topic("/latched_note")] == ["before the recorder"]
+
+
+def test_losses_on_a_topic_with_two_publishers_are_not_guessed(tmp_path: Path) -> None:
+    """rclpy gives each message its publisher's sequence number but not the publisher: with two
+    publishers on a topic the recorder cannot count losses, and says so instead of a number."""
+    from std_msgs.msg import String
+
+    from rollwing_ros.nodes.qos import RELIABLE
+
+    domain = fresh_domain_id()
+    bag = tmp_path / "two"
+    rec = NodeProcess("rollwing_ros.recorder", ["--output", str(bag)], domain_id=domain)
+    with Graph(domain) as g:
+        pubs = [g.node.create_publisher(String, "/twice", RELIABLE) for _ in range(2)]
+        try:
+            rec.start()
+            assert g.spin_until(lambda: all(p.get_subscription_count() > 0 for p in pubs), 30.0)
+            for k in range(20):
+                for i, p in enumerate(pubs):
+                    p.publish(String(data=f"{i}:{k}"))
+                g.spin_for(0.01)
+            g.spin_for(1.0)
+        finally:
+            rec.stop()
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["custom_data"]["rollwing.received/twice"] == "40"
+    assert meta["custom_data"]["rollwing.lost/twice"] == "n/a (2 publishers)"
+    data = read_bag(bag, ["/twice"])
+    assert sorted(m.data for _, m in data.topic("/twice")) == sorted(
+        f"{i}:{k}" for i in range(2) for k in range(20)
+    )

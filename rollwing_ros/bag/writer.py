@@ -53,6 +53,10 @@ class TopicInfo:
     count: int = 0
     lost: int = 0
     last_seq: dict[str, int] = field(default_factory=dict)
+    #: The most publishers seen on the topic at once. rclpy's message info carries each
+    #: publisher's sequence number but not which publisher sent it, so losses can be counted only
+    #: while a topic has one publisher.
+    publishers: int = 1
 
 
 class BagWriter:
