@@ -87,7 +87,7 @@ def _wrap(x: float, period: float) -> float:
 
 
 #: Indices into the tracker's state (one float64 array, kept across batches).
-S_ANGLE, S_RATE, S_VISIT, S_EXT, S_SIDE, S_TOUCHES, S_NEAR, S_LEVEL, S_SAMPLES = range(9)
+S_ANGLE, S_RATE, S_VISIT, S_EXT, S_SIDE, S_TOUCHES, S_NEAR, S_LEVEL = range(8)
 #: Smoothing of |sin(phi)| for the peak test when the wing moves slowly: an exponential mean with
 #: this time constant, s (none when a sample's step is as wide as the near-peak band).
 LEVEL_TIME = 0.004
@@ -99,6 +99,34 @@ FAST_STEP = ZONE_HALF_WIDTH / 3.0
 #: After a passage, the level must fall this many margins below 1 before the next one counts
 #: (a gap of 2 margins, 8 standard deviations, so that noise on a lingering wing does not count).
 RELEASE = 3.0
+
+
+def ema_gain(period: float, time_constant: float) -> float:
+    """Gain of the exponential mean that approximates a first-order low-pass of ``time_constant``
+    sampled every ``period`` (1, no filtering, for a time constant of 0)."""
+    return 1.0 - math.exp(-period / time_constant) if time_constant > 0.0 else 1.0
+
+
+@njit(cache=True)
+def _ema_sigma(sigma: float, gain: float) -> float:
+    """Standard deviation of an exponential mean of gain ``gain`` over white noise of ``sigma``."""
+    return sigma * math.sqrt(gain / (2.0 - gain))
+
+
+@njit(cache=True)
+def _peak_margin(step: float, sigma_s: float, slow_gain: float) -> tuple[float, float]:
+    """The peak test's smoothing gain and margin for a wing moving ``step`` rad per sample (see
+    _peak_test)."""
+    band = math.sqrt(2.0 * PEAK_SIGMAS * _ema_sigma(sigma_s, slow_gain))
+    gain = min(1.0, max(slow_gain, step / band)) if band > 0.0 else 1.0
+    # What the smoothing's lag takes off a peak passed at `step` per sample: half the square of
+    # the spread of its kernel, (1 - gain) / gain^2 samples squared, in angle.
+    lag = 0.5 * step * step * (1.0 - gain) / (gain * gain)
+    margin = min(
+        max(PEAK_SIGMAS * _ema_sigma(sigma_s, gain), 1e-9) + 1.0 - math.cos(0.5 * step) + lag,
+        (1.0 - DEAD_ZONE) / 3.0,
+    )
+    return gain, margin
 
 
 @njit(cache=True)
@@ -123,20 +151,10 @@ def _peak_test(state: Any, s_abs: float, step: float, sigma_s: float, slow_gain:
     a slow wing, rising to 1, no smoothing, when the step per sample ``step`` is as wide as the
     near-peak band); it counts as at the peak within PEAK_SIGMAS of its noise plus what the
     sampling step leaves (1 - cos(step / 2)) and what the smoothing's lag takes off; it must fall
-    RELEASE times that margin below 1 before another passage counts. A wing that stops within that band
-    of the extreme (R30AChannel.ambiguous_half_width) may be given the wrong side.
+    RELEASE times that margin below 1 before another passage counts. A wing that stops within
+    that band of the extreme (R30AChannel.ambiguous_half_width) may be given the wrong side.
     """
-    slow_sigma = sigma_s * math.sqrt(slow_gain / (2.0 - slow_gain))
-    band = math.sqrt(2.0 * PEAK_SIGMAS * slow_sigma)
-    gain = min(1.0, max(slow_gain, step / band)) if band > 0.0 else 1.0
-    sigma = sigma_s * math.sqrt(gain / (2.0 - gain))
-    # What the smoothing's lag takes off a peak passed at `step` per sample: half the square of
-    # the spread of its kernel, (1 - gain) / gain^2 samples squared, in angle.
-    lag = 0.5 * step * step * (1.0 - gain) / (gain * gain)
-    margin = min(
-        max(PEAK_SIGMAS * sigma, 1e-9) + 1.0 - math.cos(0.5 * step) + lag,
-        (1.0 - DEAD_ZONE) / 3.0,
-    )
+    gain, margin = _peak_margin(step, sigma_s, slow_gain)
     state[S_LEVEL] += gain * (s_abs - state[S_LEVEL])
     if state[S_NEAR] == 0.0 and state[S_LEVEL] >= 1.0 - margin:
         state[S_NEAR] = 1.0
@@ -196,16 +214,14 @@ def _track(
                 else -math.copysign(1.0, rate)
             )
             state[S_VISIT], state[S_EXT], state[S_SIDE] = 1.0, ext, side
-            state[S_TOUCHES], state[S_NEAR], state[S_LEVEL], state[S_SAMPLES] = 0.0, 0.0, s_abs, 0.0
+            state[S_TOUCHES], state[S_NEAR], state[S_LEVEL] = 0.0, 0.0, s_abs
         coast = saturated[i]
         if state[S_VISIT] != 0.0:
             ext = state[S_EXT]
             near_peak = False
-            if in_zone:
-                state[S_SAMPLES] += 1.0
-                if not saturated[i]:
-                    margin = _peak_test(state, s_abs, abs(rate) * period, sigma_s, slow_gain)
-                    near_peak = state[S_NEAR] != 0.0 or state[S_LEVEL] >= 1.0 - RELEASE * margin
+            if in_zone and not saturated[i]:
+                margin = _peak_test(state, s_abs, abs(rate) * period, sigma_s, slow_gain)
+                near_peak = state[S_NEAR] != 0.0 or state[S_LEVEL] >= 1.0 - RELEASE * margin
             # The side the wing is on: the entry side after an even number of passages through
             # the peak, the far side after an odd one.
             want = state[S_SIDE] if state[S_TOUCHES] % 2.0 == 0.0 else -state[S_SIDE]
@@ -326,15 +342,8 @@ def sigma_sin(model: R30AModel) -> float:
     lsb = model.adc_range / 2 ** (model.adc_bits - 1)
     v_noise = math.hypot(model.noise_rms, lsb / math.sqrt(12.0)) / model.gain
     full = model.excitation_voltage * model.sensitivity
-    period = 1.0 / model.sample_rate
-    a = (
-        1.0 - math.exp(-period / model.excitation_filter_time)
-        if model.excitation_filter_time > 0
-        else 1.0
-    )
-    exc = (
-        7.0 / 6.0 * model.excitation_noise_rms / model.excitation_voltage * math.sqrt(a / (2.0 - a))
-    )
+    a = ema_gain(1.0 / model.sample_rate, model.excitation_filter_time)
+    exc = _ema_sigma(7.0 / 6.0 * model.excitation_noise_rms / model.excitation_voltage, a)
     return math.hypot(v_noise / full, exc) / 1.5
 
 
@@ -352,14 +361,10 @@ class R30AChannel:
         self.code_min, self.code_max = -half, half - 1
         self.lsb = model.adc_range / half
         self.sigma_s = sigma_sin(model)
-        self.exc_gain = (
-            1.0 - math.exp(-self.period / model.excitation_filter_time)
-            if model.excitation_filter_time > 0.0
-            else 1.0
-        )
+        self.exc_gain = ema_gain(self.period, model.excitation_filter_time)
         self.exc_state = np.array([model.excitation_voltage])
-        self.slow_gain = 1.0 - math.exp(-self.period / LEVEL_TIME)
-        self.state = np.zeros(9)
+        self.slow_gain = ema_gain(self.period, LEVEL_TIME)
+        self.state = np.zeros(8)
         self.reset()
 
     @property
@@ -376,8 +381,7 @@ class R30AChannel:
         """Half-width (rad) of the band about each extreme within which a wing that stops and
         starts again may be given the wrong side: where the smoothed level of a wing at rest can
         lie between the peak test's two thresholds (within 1 - RELEASE margin)."""
-        sigma = self.sigma_s * math.sqrt(self.slow_gain / (2.0 - self.slow_gain))
-        margin = min(max(PEAK_SIGMAS * sigma, 1e-9), (1.0 - DEAD_ZONE) / 3.0)
+        _, margin = _peak_margin(0.0, self.sigma_s, self.slow_gain)
         return math.acos(1.0 - RELEASE * margin)
 
     def reset(self, angle: float = 0.0) -> None:
