@@ -289,8 +289,17 @@ class SimNode(Node):
         self.pub_diag.publish(arr)
 
 
+def _pace(wall0: float, done: float, rate: float) -> bool:
+    """Sleep until ``done`` units of progress since ``wall0`` match ``rate`` units per wall second;
+    True if more than a second behind (then the caller restarts the count: no catching up)."""
+    delay = wall0 + done / rate - time.monotonic()
+    if delay > 0.0:
+        time.sleep(delay)
+    return delay < -1.0
+
+
 def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
-    """The twin's loop: advance in chunks, publish, serve callbacks, pace to time_scale."""
+    """The twin's loop: advance in chunks, publish, serve callbacks, pace (_pace)."""
     # One sensor period per wake-up in real time (samples leave as they are taken); longer chunks
     # when faster than real time (fewer wake-ups, same physics).
     chunk = node.rig.sensor.period
@@ -317,21 +326,15 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
             count0, wall_c = node.published, now
             node.publish_diagnostics(rate)
             next_diag = now + node.diag_period
+        # Pace sim time to time_scale; as fast as possible, pace reliable streams to
+        # max_reliable_rate (R30A messages per wall second) so that readers keep up.
         if scale > 0.0:
-            target = wall0 + (node.rig.time - sim0) / scale
-            delay = target - time.monotonic()
-            if delay > 0.0:
-                time.sleep(delay)
-            elif delay < -1.0:  # fell behind by more than a second: do not try to catch up
-                wall0, sim0 = time.monotonic(), node.rig.time
-        elif node.sensor_budget > 0.0:
-            # As fast as possible, but reliable streams no faster than max_reliable_rate.
-            delay = wall0 + (node.published - sent0) / node.sensor_budget - time.monotonic()
-            if delay > 0.0:
-                time.sleep(delay)
-            elif delay < -1.0:
-                wall0, sent0 = time.monotonic(), node.published
-        if scale != node.time_scale:
+            behind = _pace(wall0, node.rig.time - sim0, scale)
+        else:
+            behind = node.sensor_budget > 0.0 and _pace(
+                wall0, node.published - sent0, node.sensor_budget
+            )
+        if behind or scale != node.time_scale:
             wall0, sim0, sent0 = time.monotonic(), node.rig.time, node.published
 
 
