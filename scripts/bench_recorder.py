@@ -1,8 +1,9 @@
 """Benchmark of recording (prints figures; not a test).
 
-  * end to end over ROS 2: the twin as fast as it can (about 25 kHz of R30A samples in wall time)
-    into the recorder; messages/s recorded and how many were lost (gaps in the sample stamps and
-    in the publishers' sequence numbers);
+  * end to end over ROS 2: the twin as fast as it can, with reliable sensor streams paced to
+    max_reliable_rate (15,000 to 50,000 R30A messages per wall second, one run each), into the
+    recorder; messages/s recorded and how many were lost (gaps in the sample stamps). The largest
+    budget with none lost is the recorder's lossless throughput on this machine;
   * the writer alone, in the same run: the same R30A messages written by our BagWriter (raw CDR
     bytes) and through mcap_ros2's Writer (which serialises each message), as a ratio.
 
@@ -28,12 +29,22 @@ from rollwing_ros.launcher import NodeProcess
 from rollwing_ros.participant import Graph, fresh_domain_id
 
 
-def end_to_end(seconds: float, tmp: Path) -> None:
+def end_to_end(seconds: float, tmp: Path, budget: float) -> None:
     domain = fresh_domain_id()
-    bag = tmp / "e2e"
+    bag = tmp / f"e2e_{budget:.0f}"
     sim = NodeProcess(
         "rollwing_ros.sim_node",
-        ["--ros-args", "-p", "own_clock:=true", "-p", "time_scale:=1.0"],
+        [
+            "--ros-args",
+            "-p",
+            "own_clock:=true",
+            "-p",
+            "time_scale:=1.0",
+            "-p",
+            "reliable_sensors:=true",
+            "-p",
+            f"max_reliable_rate:={budget}",
+        ],
         domain_id=domain,
     ).start()
     rec = NodeProcess("rollwing_ros.recorder", ["--output", str(bag)], domain_id=domain).start()
@@ -56,7 +67,7 @@ def end_to_end(seconds: float, tmp: Path) -> None:
     total = sum(len(v) for v in read_bag(bag).messages.values())
     wall = logt[-1] - logt[0]
     print(
-        f"== end to end: {len(st)} R30A samples ({total} messages on all topics) in {wall:.2f} s of wall time: "
+        f"== end to end, budget {budget:.0f}/s: {len(st)} R30A samples ({total} messages on all topics) in {wall:.2f} s of wall time: "
         f"{len(st) / wall:.0f} R30A/s, {total / wall:.0f} messages/s; lost (stamp gaps): {gaps}"
     )
 
@@ -129,7 +140,8 @@ def main() -> None:
     ap.add_argument("--messages", type=int, default=100_000)
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as d:
-        end_to_end(args.seconds, Path(d))
+        for budget in (15000.0, 25000.0, 35000.0, 50000.0):
+            end_to_end(args.seconds, Path(d), budget)
         writers(args.messages, Path(d))
 
 
