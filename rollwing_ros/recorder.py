@@ -1,174 +1,21 @@
 """Record ROS 2 topics to a rosbag2-compatible MCAP bag:
 ``python -m rollwing_ros.recorder --output bags/NAME [--topics /a /b ...]``.
 
-Lossless by design: subscriptions are raw (CDR bytes, no deserialise/serialise round trip) and are
-drained with take_message in a tight loop instead of executor callbacks. Topics are discovered as
-they appear; each is subscribed with QoS compatible with its publishers (reliable if they all are,
-transient local if they all are, so latched results are kept). log_time is the reception time,
-publish_time the source timestamp; publication sequence numbers count what was published but not
-received ("lost", in metadata.yaml's custom_data; "n/a" on a topic with more than one publisher,
-since rclpy does not say which publisher a sequence number is from). SIGINT or SIGTERM finalises
-the bag.
-
-While it runs it reports on /diagnostics (diagnostic_msgs/DiagnosticArray, twice a second) a status
-named ``rollwing_recorder`` whose values are the bag path and, per topic, ``received <topic>`` and
-``lost <topic>``: so a test script can confirm that a message is in the bag before it stops the
-publisher (the experiment does this for the latched sweep result).
+Lossless: raw subscriptions drained without the executor, QoS matched to the publishers, losses
+counted from sequence numbers; SIGINT or SIGTERM finalises the bag. While it runs it reports what
+is in the bag on /diagnostics (status ``rollwing_recorder``). See rollwing_ros.ros.recorder.
 """
 
 from __future__ import annotations
 
 import argparse
-import importlib
-import signal
 import sys
-import time
-from typing import Any
 
-import rclpy
-from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rclpy.qos import QoSDurabilityPolicy, QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
-from rclpy.signals import SignalHandlerOptions
-
-from rollwing_ros.bag.msgdefs import DefinitionError
-from rollwing_ros.bag.writer import BagWriter, now_ns, qos_dict
-
-EXCLUDED = {"/parameter_events", "/rosout"}
-
-
-def message_class(type_name: str) -> Any:
-    """The Python class of ``pkg/msg/Type``."""
-    pkg, kind, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{pkg}.{kind}"), name)
-
-
-class Recorder:
-    """Discovers topics, drains raw subscriptions, writes the bag."""
-
-    def __init__(self, node: Any, writer: BagWriter, topics: list[str] | None):
-        self.node = node
-        self.writer = writer
-        self.wanted = set(topics) if topics else None
-        self.subs: list[tuple[Any, Any, Any]] = []  # (subscription, msg class, topic info)
-        self.skipped: set[str] = set()
-        self.received = 0
-
-    def discover(self) -> None:
-        for info in self.writer.topics.values():
-            info.publishers = max(info.publishers, self.node.count_publishers(info.name))
-        for name, types in self.node.get_topic_names_and_types():
-            if name in self.writer.topics or name in self.skipped:
-                continue
-            if self.wanted is not None and name not in self.wanted:
-                continue
-            if self.wanted is None and name in EXCLUDED:
-                continue
-            pubs = self.node.get_publishers_info_by_topic(name)
-            if not pubs:
-                continue
-            type_name = types[0]
-            try:
-                cls = message_class(type_name)
-                reliable = all(
-                    p.qos_profile.reliability == QoSReliabilityPolicy.RELIABLE for p in pubs
-                )
-                latched = all(
-                    p.qos_profile.durability == QoSDurabilityPolicy.TRANSIENT_LOCAL for p in pubs
-                )
-                offered = [
-                    qos_dict(
-                        "reliable"
-                        if p.qos_profile.reliability == QoSReliabilityPolicy.RELIABLE
-                        else "best_effort",
-                        "transient_local"
-                        if p.qos_profile.durability == QoSDurabilityPolicy.TRANSIENT_LOCAL
-                        else "volatile",
-                    )
-                    for p in pubs
-                ]
-                info = self.writer.add_topic(name, type_name, offered, str(pubs[0].topic_type_hash))
-                info.publishers = len(pubs)
-            except (DefinitionError, ImportError, AttributeError, ValueError) as err:
-                self.skipped.add(name)
-                self.node.get_logger().warning(f"not recording {name} ({type_name}): {err}")
-                continue
-            qos = QoSProfile(
-                history=QoSHistoryPolicy.KEEP_LAST,
-                depth=5000,
-                reliability=QoSReliabilityPolicy.RELIABLE
-                if reliable
-                else QoSReliabilityPolicy.BEST_EFFORT,
-                durability=QoSDurabilityPolicy.TRANSIENT_LOCAL
-                if latched
-                else QoSDurabilityPolicy.VOLATILE,
-            )
-            sub = self.node.create_subscription(cls, name, lambda _m: None, qos, raw=True)
-            self.subs.append((sub, cls, info))
-            self.node.get_logger().info(f"recording {name} [{type_name}]")
-
-    def drain(self) -> int:
-        n = 0
-        for sub, cls, info in self.subs:
-            while True:
-                got = sub.handle.take_message(cls, True)
-                if got is None:
-                    break
-                data, meta = got
-                self.writer.write(info, data, now_ns(), int(meta.get("source_timestamp", 0)))
-                seq = int(meta.get("publication_sequence_number", 0))
-                gid = str(meta.get("publisher_gid", ""))
-                last = info.last_seq.get(gid)
-                if last is not None and seq > last + 1:
-                    info.lost += seq - last - 1
-                info.last_seq[gid] = seq
-                n += 1
-        self.received += n
-        return n
-
-    def status(self) -> DiagnosticArray:
-        """What is in the bag so far, per topic (see the module docstring)."""
-        values = [KeyValue(key="bag", value=str(self.writer.dir))]
-        for info in self.writer.topics.values():
-            values.append(KeyValue(key=f"received {info.name}", value=str(info.count)))
-            values.append(KeyValue(key=f"lost {info.name}", value=lost_text(info)))
-        lost = counted_losses(self.writer.topics.values())
-        st = DiagnosticStatus(
-            level=DiagnosticStatus.WARN if lost else DiagnosticStatus.OK,
-            name="rollwing_recorder",
-            message=f"{self.received} messages on {len(self.writer.topics)} topics, {lost} lost",
-            hardware_id=str(self.writer.dir),
-            values=values,
-        )
-        msg = DiagnosticArray(status=[st])
-        msg.header.stamp = self.node.get_clock().now().to_msg()
-        return msg
-
-
-def lost_text(info: Any) -> str:
-    """What was published on the topic but not received: a count, or why it cannot be counted."""
-    if info.publishers > 1:
-        return f"n/a ({info.publishers} publishers)"
-    return str(info.lost)
-
-
-def counted_losses(infos: Any) -> int:
-    """The losses over every topic where they can be counted (one publisher)."""
-    return sum(t.lost for t in infos if t.publishers <= 1)
-
-
-def recorded_count(msg: DiagnosticArray, topic: str) -> int | None:
-    """From a /diagnostics message: how many messages of ``topic`` the recorder has written, or None
-    if the message is not the recorder's or the topic is not (yet) recorded."""
-    for st in msg.status:
-        if st.name != "rollwing_recorder":
-            continue
-        for kv in st.values:
-            if kv.key == f"received {topic}":
-                return int(kv.value)
-    return None
+from rollwing_ros.ros.recorder import record
 
 
 def main(argv: list[str] | None = None) -> int:
+    """Command-line entry point; arguments it does not know go to ROS (``--ros-args ...``)."""
     ap = argparse.ArgumentParser(
         prog="python -m rollwing_ros.recorder",
         description=__doc__,
@@ -186,52 +33,7 @@ def main(argv: list[str] | None = None) -> int:
         help="stop after this many seconds (0: until signalled)",
     )
     args, ros_args = ap.parse_known_args(argv if argv is not None else sys.argv[1:])
-    stop = {"flag": False}
-
-    def on_signal(_sig: int, _frame: Any) -> None:
-        stop["flag"] = True
-
-    signal.signal(signal.SIGINT, on_signal)
-    signal.signal(signal.SIGTERM, on_signal)
-    rclpy.init(args=["recorder", *ros_args], signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node("rollwing_recorder")
-    try:
-        writer = BagWriter(args.output, compression=args.compression)
-    except FileExistsError as err:
-        print(f"rollwing_recorder: {err}", file=sys.stderr)
-        return 2
-    rec = Recorder(node, writer, args.topics)
-    pub_status = node.create_publisher(DiagnosticArray, "diagnostics", 10)
-    t_end = time.monotonic() + args.duration if args.duration > 0 else float("inf")
-    next_discover = next_flush = next_status = 0.0
-    try:
-        while not stop["flag"] and time.monotonic() < t_end:
-            now = time.monotonic()
-            if now >= next_discover:
-                rec.discover()
-                next_discover = now + 0.2
-            if rec.drain() == 0:
-                time.sleep(0.0005)
-            if now >= next_flush:
-                writer.flush()
-                next_flush = now + 0.5
-            if now >= next_status:
-                pub_status.publish(rec.status())
-                next_status = now + 0.5
-        rec.drain()
-    finally:
-        for info in writer.topics.values():
-            writer.custom[f"rollwing.received{info.name}"] = str(info.count)
-            writer.custom[f"rollwing.lost{info.name}"] = lost_text(info)
-        writer.close()
-        lost = counted_losses(writer.topics.values())
-        node.get_logger().info(
-            f"bag {writer.dir}: {sum(t.count for t in writer.topics.values())} messages on "
-            f"{len(writer.topics)} topics, {lost} lost"
-        )
-        node.destroy_node()
-        rclpy.try_shutdown()
-    return 0
+    return record(args.output, args.topics, args.compression, args.duration, ros_args)
 
 
 if __name__ == "__main__":

@@ -18,3 +18,17 @@ def wing_model() -> VortexLattice:
 def airfoil_model() -> VortexLattice:
     """The Table 1 airfoil at the paper's lattice."""
     return VortexLattice.assemble(aero_cases.airfoil_lattice())
+
+
+@pytest.fixture(scope="session")
+def gearing_rig():
+    """The experimental rig, its steady model and the gearing sensitivities from 5 to 35 m/s."""
+    import numpy as np
+
+    from rollwing_ros.aeroelastic import gearing
+    from rollwing_ros.aeroelastic.config import load_config
+    from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
+
+    cfg = load_config("experimental_rig")
+    model = SteadyAeroelastic(cfg.build_lattice(), cfg.elastic_axis)
+    return cfg, model, gearing.sensitivities(model, cfg, np.linspace(5.0, 35.0, 121))

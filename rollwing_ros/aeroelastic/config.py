@@ -8,7 +8,7 @@ from typing import Any
 
 from rollwing_ros.aero.lattice import ControlSurface, HingeRule, Lattice
 from rollwing_ros.aeroelastic.units import to_si
-from rollwing_ros.yamlfile import read_mapping, resolve
+from rollwing_ros.config.yamlfile import read_mapping, resolve
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"
 

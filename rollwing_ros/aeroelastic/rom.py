@@ -33,7 +33,7 @@ from numpy.typing import NDArray
 from rollwing_ros.aero import loads
 from rollwing_ros.aero.uvlm import VortexLattice
 from rollwing_ros.aeroelastic.kernels import as_float_arrays, lti_commit, lti_predict
-from rollwing_ros.aeroelastic.stepping import AffineMoments
+from rollwing_ros.aeroelastic.stepping import AeroStepper
 
 FloatArray = NDArray[np.floating[Any]]
 ComplexArray = NDArray[np.complexfloating[Any, Any]]
@@ -115,8 +115,8 @@ class ModalBasis:
         return n
 
 
-class ReducedOrderStepper:
-    """The aeroelastic stepper of Eq. 17 with R_a modes (same interface as FullOrderStepper).
+class ReducedOrderStepper(AeroStepper):
+    """The aeroelastic stepper of Eq. 17 with R_a modes (the interface of AeroStepper).
 
     In real form the state is x = [Re gamma; Im gamma; theta] and one step is
     x' = F x + F_u theta' with moments M_x x + M_u theta' (G2 acting on Gamma^{t+1}, G1 on Gamma^t).
@@ -159,30 +159,39 @@ class ReducedOrderStepper:
         self._affine = (float(mu[0, 0]), float(mu[0, 1]), float(mu[1, 0]), float(mu[1, 1]))
         self.reset()
 
-    def reset(self) -> None:
+    def _clear(self) -> None:
         self.x: FloatArray = np.zeros(2 * self.n_modes + 4)
         self._buf: FloatArray = np.zeros_like(self.x)
         self._theta: FloatArray = np.zeros(4)
-        self._predicted = False
 
-    def predict(self, eta_te: float, eta_le: float) -> AffineMoments:
+    def _predict_rest(self, eta_te: float, eta_le: float) -> tuple[float, float]:
         t0, r0 = lti_predict(self.x, self._m_x, self._m_u, eta_te, eta_le)
         self._theta[2], self._theta[3] = eta_te, eta_le
-        self._predicted = True
-        ta, tp, ra, rp = self._affine
-        return AffineMoments(t0, ta, tp, r0, ra, rp)
+        return t0, r0
 
-    def commit(self, alpha: float, p_bar: float) -> None:
-        if not self._predicted:
-            raise RuntimeError("commit() needs a predict() first")
+    def _advance(self, alpha: float, p_bar: float) -> None:
         self._theta[0], self._theta[1] = alpha, p_bar
         lti_commit(self.x, self._f, self._f_u, self._theta, self._buf)
-        self._predicted = False
 
     def rescale(self, factor: float) -> None:
         # Gamma = X gamma + S theta: scaling both parts scales the represented circulation.
         self.x *= factor
 
     def kernel_arrays(self) -> tuple[Any, ...]:
-        """State and operators in the order the compiled rig loop takes them (shared, not copied)."""
+        """(x, M_x, M_u, F, F_u, theta, buf): see rollwing_ros.aeroelastic.kernels.lti_predict and
+        lti_commit (shared, not copied)."""
         return (self.x, self._m_x, self._m_u, self._f, self._f_u, self._theta, self._buf)
+
+    @staticmethod
+    def placeholder_kernel_arrays() -> tuple[Any, ...]:
+        """Smallest arrays of kernel_arrays' layout, dtypes and dimensions (so the compiled loop
+        keeps one signature), for a rig that runs the other model form."""
+        return (
+            np.zeros(1),
+            np.zeros((2, 1)),
+            np.zeros((2, 4)),
+            np.zeros((1, 1)),
+            np.zeros((1, 4)),
+            np.zeros(4),
+            np.zeros(1),
+        )

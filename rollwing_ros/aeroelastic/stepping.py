@@ -1,16 +1,20 @@
-"""Time marching of the aeroelastic state space, Eq. 16 (full order) and Eq. 17 (reduced order).
+"""Time marching of the aeroelastic state space: the full-order stepper (Eq. 16), the interface it
+shares with the reduced-order one (Eq. 17, rollwing_ros.aeroelastic.rom) and the paper's
+zero-inertia step (Eq. 16's torsion and roll rows with the stick rule).
 
-Both steppers share one interface. ``predict(eta_te, eta_le)`` returns the aerodynamic torsion
-moment (nose down, about x_e) and the right wing's rolling moment at step t+1, on rho U^2 c^3, as
-affine functions of the still unknown alpha^{t+1} and p_bar^{t+1}; the caller decides those (the
-paper's zero-inertia equations here, the rig's rolling dynamics in the twin) and ``commit``s them.
-``rescale`` keeps the physical circulation when the airspeed changes between steps.
+Both steppers subclass :class:`AeroStepper`, which holds the predict/commit guard.
+``predict(eta_te, eta_le)`` returns the aerodynamic torsion moment (nose down, about x_e) and the
+right wing's rolling moment at step t+1, on rho U^2 c^3, as affine functions of the still unknown
+alpha^{t+1} and p_bar^{t+1}; the caller decides those (the paper's zero-inertia equations here,
+the rig's rolling dynamics in the twin) and commits them. ``rescale`` keeps the physical
+circulation when the airspeed changes between steps.
 """
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any, NamedTuple, Protocol
+from typing import Any, NamedTuple
 
 import numpy as np
 import scipy.linalg as sla
@@ -34,23 +38,66 @@ class AffineMoments(NamedTuple):
     r_p: float
 
 
-class AeroStepper(Protocol):
-    """What a rig or a solver needs of an unsteady aerodynamic model."""
+class AeroStepper(ABC):
+    """What a rig or a solver needs of an unsteady aerodynamic model, and the predict/commit guard.
+
+    A step is ``predict`` then ``commit``: ``commit`` without a ``predict`` since the last step (or
+    reset) is refused. A stepper implements ``_clear``, ``_predict_rest`` and ``_advance``; its
+    moments' slopes in alpha^{t+1} and p_bar^{t+1} are constant, ``_affine`` = (t_alpha, t_p,
+    r_alpha, r_p). ``kernel_arrays`` hands the state and operators to the compiled rig loop
+    (rollwing_ros.rig.loop), ``placeholder_kernel_arrays`` arrays of the same layout and types for
+    the loop's slot of the model form not in use.
+    """
+
+    _affine: tuple[float, float, float, float]
+    _predicted: bool = False
 
     def reset(self) -> None:
         """Back to rest: no circulation anywhere."""
+        self._clear()
+        self._predicted = False
 
     def predict(self, eta_te: float, eta_le: float) -> AffineMoments:
         """Moments at t+1 as affine functions of alpha^{t+1}, p_bar^{t+1}."""
+        t0, r0 = self._predict_rest(eta_te, eta_le)
+        self._predicted = True
+        ta, tp, ra, rp = self._affine
+        return AffineMoments(t0, ta, tp, r0, ra, rp)
 
     def commit(self, alpha: float, p_bar: float) -> None:
         """Advance one step with the chosen alpha^{t+1}, p_bar^{t+1} (after predict)."""
+        if not self._predicted:
+            raise RuntimeError("commit() needs a predict() first")
+        self._advance(alpha, p_bar)
+        self._predicted = False
 
+    @abstractmethod
     def rescale(self, factor: float) -> None:
         """Multiply every circulation by ``factor`` (U_old/U_new when the airspeed changes)."""
 
+    @abstractmethod
+    def kernel_arrays(self) -> tuple[Any, ...]:
+        """State and operators in the order the compiled rig loop takes them (shared, not copied)."""
 
-class FullOrderStepper:
+    @staticmethod
+    @abstractmethod
+    def placeholder_kernel_arrays() -> tuple[Any, ...]:
+        """Smallest arrays of kernel_arrays' layout, dtypes and dimensions."""
+
+    @abstractmethod
+    def _clear(self) -> None:
+        """Zero the state."""
+
+    @abstractmethod
+    def _predict_rest(self, eta_te: float, eta_le: float) -> tuple[float, float]:
+        """(torsion, roll) at t+1 for alpha^{t+1} = p_bar^{t+1} = 0, on rho U^2 c^3."""
+
+    @abstractmethod
+    def _advance(self, alpha: float, p_bar: float) -> None:
+        """The step itself, after ``_predict_rest`` at the same t."""
+
+
+class FullOrderStepper(AeroStepper):
     """Eq. 16 with the wake eliminated exactly and only the needed projections of Gamma kept.
 
     The wing circulation enters the equations only through D2.g, D1.g, C2.g, C1.g and the strip
@@ -89,21 +136,16 @@ class FullOrderStepper:
         self._affine = (float(p_in[0, 0]), float(p_in[0, 1]), float(p_in[1, 0]), float(p_in[1, 1]))
         self.reset()
 
-    def reset(self) -> None:
+    def _clear(self) -> None:
         self.s: FloatArray = np.zeros(self._nk + self.lattice.kn + 2)
         self._y0: FloatArray = np.zeros(4 + self.lattice.kn)
         self._u: FloatArray = np.zeros(self._nk)
-        self._predicted = False
 
-    def predict(self, eta_te: float, eta_le: float) -> AffineMoments:
+    def _predict_rest(self, eta_te: float, eta_le: float) -> tuple[float, float]:
         t0, r0 = fo_predict(self.s, self._p_state, self._p_te, self._p_le, eta_te, eta_le, self._y0)
-        self._predicted = True
-        ta, tp, ra, rp = self._affine
-        return AffineMoments(t0, ta, tp, r0, ra, rp)
+        return t0, r0
 
-    def commit(self, alpha: float, p_bar: float) -> None:
-        if not self._predicted:
-            raise RuntimeError("commit() needs a predict() first")
+    def _advance(self, alpha: float, p_bar: float) -> None:
         fo_commit(
             self.s,
             self._y0,
@@ -117,13 +159,13 @@ class FullOrderStepper:
             self.lattice.relaxation,
             self._u,
         )
-        self._predicted = False
 
     def rescale(self, factor: float) -> None:
         self.s *= factor
 
     def kernel_arrays(self) -> tuple[Any, ...]:
-        """State and operators in the order the compiled rig loop takes them (shared, not copied)."""
+        """(s, P_state, P_te, P_le, P_alpha, P_p, src, last, first, y0, u): see
+        rollwing_ros.aeroelastic.kernels.fo_predict and fo_commit."""
         return (
             self.s,
             self._p_state,
@@ -136,6 +178,25 @@ class FullOrderStepper:
             self._first,
             self._y0,
             self._u,
+        )
+
+    @staticmethod
+    def placeholder_kernel_arrays() -> tuple[Any, ...]:
+        """Smallest arrays of kernel_arrays' layout, dtypes and dimensions (so the compiled loop
+        keeps one signature), for a rig that runs the other model form."""
+        i1, z1 = np.zeros(1, dtype=np.intp), np.zeros(1)
+        return (
+            np.zeros(3),
+            np.zeros((1, 3)),
+            z1,
+            z1,
+            np.zeros(5),
+            np.zeros(5),
+            i1,
+            i1,
+            i1,
+            np.zeros(5),
+            z1,
         )
 
 

@@ -1,1 +1,1 @@
-"""Bags (layer 4): rosbag2-compatible MCAP, written and read without ROS where possible."""
+"""Bags: rosbag2-compatible MCAP, written (BagWriter) and read for analysis (read_bag) without ROS."""

@@ -80,13 +80,6 @@ def read_bag(path: str | Path, topics: Iterable[str] | None = None) -> BagData:
     return data
 
 
-def _check_integrity(path: Path) -> None:
-    """Walk every record with CRC checks (chunks decompressed): damage raises here, not as garbage."""
-    with open(path, "rb") as f:
-        for _ in StreamReader(f, validate_crcs=True).records:
-            pass
-
-
 def _read_rosbags(path: Path, data: BagData, wanted: list[str] | None) -> None:
     from rosbags.highlevel import AnyReader
 

@@ -18,27 +18,9 @@ from typing import Any
 import yaml
 from mcap.writer import CompressionType, Writer
 
-from rollwing_ros.bag.msgdefs import full_definition
+from rollwing_ros.interfaces.definitions import full_definition
 
 ROS_DISTRO = "jazzy"
-INFINITE = {"sec": 9223372036, "nsec": 854775807}
-
-
-def qos_dict(
-    reliability: str, durability: str, depth: int = 0, history: str = "unknown"
-) -> dict[str, Any]:
-    """One offered QoS profile as rosbag2 (metadata version 9) writes it."""
-    return {
-        "history": history,
-        "depth": depth,
-        "reliability": reliability,
-        "durability": durability,
-        "deadline": dict(INFINITE),
-        "lifespan": dict(INFINITE),
-        "liveliness": "automatic",
-        "liveliness_lease_duration": dict(INFINITE),
-        "avoid_ros_namespace_conventions": False,
-    }
 
 
 @dataclass
@@ -198,4 +180,4 @@ def now_ns() -> int:
     return time.time_ns()
 
 
-__all__ = ["BagWriter", "TopicInfo", "now_ns", "qos_dict"]
+__all__ = ["BagWriter", "TopicInfo", "now_ns"]

@@ -1,5 +1,8 @@
-"""The rig, layer 2: what the tunnel has that the paper's equations do not (no ROS here).
+"""The rig: what the tunnel has that the paper's equations do not (no ROS here; the physics core,
+rollwing_ros.aero and rollwing_ros.aeroelastic, below it, the ROS nodes above).
 
-Roll inertia and rolling dynamics, breakaway and sliding friction, tunnel speed dynamics and the
-R30A signal chain, stepped together by :class:`rollwing_ros.rig.rig.Rig`.
+Roll inertia (inertia) and rolling dynamics with breakaway and sliding friction (loop), tunnel
+speed dynamics (tunnel) and the R30A signal chain (r30a: the sensor and front end in rvdt, the
+rate tracker in rate_tracker, their exponential means in ema), stepped together by
+:class:`rollwing_ros.rig.rig.Rig`; the twin's configuration section in twin_config.
 """

@@ -2,53 +2,59 @@
 dynamics with stick/slip, roll angle. :class:`rollwing_ros.rig.rig.Rig` documents the equations;
 this module is their one implementation, run between two sensor samples per call.
 
-State and parameters travel as float arrays indexed by the constants below.
+State and parameters travel as float64 arrays indexed by the constants below (SI, paper frame:
+p > 0 raises the right wing; flags are 0.0 or 1.0):
+
+====================  ================================================================
+state slot            meaning
+====================  ================================================================
+``T``                 time, s
+``U``, ``U_SET``      airspeed and its setpoint, m/s
+``PHI``, ``P``        roll angle, rad, and roll rate, rad/s
+``P_DOT``             roll acceleration over the last step, rad/s^2
+``ALPHA``             twist (torsion) of the wing, rad; ``ALPHA_RATE`` its rate, rad/s
+``STUCK``             1 while friction holds the wing
+``DIVERGED``          1 beyond the divergence lambda (the state is held)
+``LOCKED``            1 with the torsion spring locked
+``ETA_TE``, ``ETA_LE``  control-surface rotations, rad
+``M_AERO``            aerodynamic rolling moment of both wings, N m
+``M_FRIC``            friction moment, N m
+``M_TWIST``           aerodynamic torsion moment on one wing, N m (nose down)
+``AERO_U``            the airspeed the aerodynamic state is normalised by (0: cleared)
+====================  ================================================================
+
+====================  ================================================================
+parameter slot        meaning
+====================  ================================================================
+``DX_C``              the aerodynamic step in distance, dx c, m (dt = dx c / U)
+``CHORD``             c, m
+``RHO_C3``            rho c^3 (q = rho U^2 c^3, N m)
+``K_ALPHA``           torsional stiffness, N m/rad
+``I_ROLL``            roll moment of inertia, kg m^2
+``I_TORSION``         torsional inertia, kg m^2; ``C_TORSION`` torsional damping, N m s
+``M_BREAK``           breakaway friction moment, N m; ``M_SLIDE`` sliding, N m
+``TUN_TAU``           tunnel lag, s; ``TUN_RATE`` its rate limit, m/s^2; ``TUN_MAX`` top speed
+``U_MIN``             airspeed below which the aerodynamics are off, m/s
+``LAM_DIV_STUCK``     divergence lambda of the held wing; ``LAM_DIV_ROLL`` of the rolling one
+``RELAX``             the last wake element's relaxation factor
+``DT_MAX``            the longest step (the sensor period), s
+====================  ================================================================
 """
 
 from __future__ import annotations
 
-import math
-
 from numba import njit
 
 from rollwing_ros.aeroelastic.kernels import fo_commit, fo_predict, lti_commit, lti_predict
+from rollwing_ros.rig.tunnel import tunnel_advance
 
-# state indices
-T, U, U_SET, PHI, P, P_DOT, ALPHA, ALPHA_RATE = 0, 1, 2, 3, 4, 5, 6, 7
-STUCK, DIVERGED, LOCKED, ETA_TE, ETA_LE, M_AERO, M_FRIC, M_TWIST, AERO_U = (
-    8,
-    9,
-    10,
-    11,
-    12,
-    13,
-    14,
-    15,
-    16,
-)
+# state slots
+T, U, U_SET, PHI, P, P_DOT, ALPHA, ALPHA_RATE, STUCK, DIVERGED, LOCKED = range(11)
+ETA_TE, ETA_LE, M_AERO, M_FRIC, M_TWIST, AERO_U = range(11, 17)
 N_STATE = 17
-# parameter indices
-DX_C, CHORD, RHO_C3, K_ALPHA, I_ROLL, I_TORSION, C_TORSION, M_BREAK, M_SLIDE = (
-    0,
-    1,
-    2,
-    3,
-    4,
-    5,
-    6,
-    7,
-    8,
-)
-TUN_TAU, TUN_RATE, TUN_MAX, U_MIN, LAM_DIV_STUCK, LAM_DIV_ROLL, RELAX, DT_MAX = (
-    9,
-    10,
-    11,
-    12,
-    13,
-    14,
-    15,
-    16,
-)
+# parameter slots
+DX_C, CHORD, RHO_C3, K_ALPHA, I_ROLL, I_TORSION, C_TORSION, M_BREAK, M_SLIDE = range(9)
+TUN_TAU, TUN_RATE, TUN_MAX, U_MIN, LAM_DIV_STUCK, LAM_DIV_ROLL, RELAX, DT_MAX = range(9, 17)
 N_PAR = 17
 # aerodynamic model kinds
 FULL_ORDER, DENSE_LTI = 0, 1
@@ -77,14 +83,6 @@ def roll_step(p, stuck, m0, m1, inertia, dt, breakaway, sliding):  # type: ignor
             return p_new, False, f
         p, stuck = 0.0, True  # stopped within the step: test breakaway from rest
     return 0.0, True, m0
-
-
-@njit(cache=True)
-def tunnel_advance(u, u_set, dt, tau, rate, u_max):  # type: ignore[no-untyped-def]
-    """First-order lag (exact over dt) with a rate limit, clipped to [0, u_max]."""
-    target = u_set + (u - u_set) * math.exp(-dt / tau) if tau > 0.0 else u_set
-    step = min(rate * dt, max(-rate * dt, target - u))
-    return min(max(u + step, 0.0), u_max)
 
 
 @njit(cache=True)

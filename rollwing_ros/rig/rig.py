@@ -10,7 +10,7 @@ Per step, with q = rho U^2 c^3 and the stepper's moments affine in (alpha', p_ba
   * torsion (Eq. 13, quasi-static as in the paper; or with torsional inertia I_a and damping c_a by
     implicit Euler): alpha' is affine in p_bar', or 0 with the spring locked;
   * roll: I dp/dt = 2 q R(alpha', p_bar') - M_f, implicit Euler with exact stick/slip
-    (:func:`rollwing_ros.rig.friction.roll_step`); 2 q R is the rolling moment of both wings;
+    (:func:`rollwing_ros.rig.loop.roll_step`); 2 q R is the rolling moment of both wings;
   * divergence: beyond the steady divergence lambda of the held wing (with inertia the roll rate
     cannot relieve the twist) the twin stops the aeroelastic update, holds its state and reports
     DIVERGED until lambda falls back below 98 % of it.
@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from rollwing_ros.aeroelastic.config import RigConfig
+from rollwing_ros.aeroelastic.friction import rest_moment
 from rollwing_ros.aeroelastic.rom import ReducedOrderStepper
 from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
 from rollwing_ros.aeroelastic.stepping import FullOrderStepper
@@ -40,6 +41,23 @@ from rollwing_ros.rig.twin_config import TwinConfig
 REGIME_STUCK = 0
 REGIME_ROLLING = 1
 REGIME_DIVERGED = 2
+
+
+#: RigState's float fields and the slots of the loop's state they read.
+_STATE_SLOTS = {
+    "time": rl.T,
+    "airspeed": rl.U,
+    "airspeed_setpoint": rl.U_SET,
+    "roll_angle": rl.PHI,
+    "roll_rate": rl.P,
+    "roll_acceleration": rl.P_DOT,
+    "twist": rl.ALPHA,
+    "eta_te": rl.ETA_TE,
+    "eta_le": rl.ETA_LE,
+    "aero_roll_moment": rl.M_AERO,
+    "friction_moment": rl.M_FRIC,
+    "twist_moment": rl.M_TWIST,
+}
 
 
 class CommandRejected(ValueError):
@@ -81,25 +99,24 @@ class DryFriction:
 
 
 def calibrated_friction(steady: SteadyAeroelastic, cfg: RigConfig, twin: TwinConfig) -> DryFriction:
-    """Breakaway and sliding moments from the start and stop speeds (Eqs. 24-25, both wings)."""
+    """Breakaway and sliding moments from the start and stop speeds (Eqs. 24-25, both wings:
+    twice the right wing's moment at rest, rollwing_ros.aeroelastic.friction.rest_moment, at
+    eta_le = calibration_gearing eta_te), unless the twin gives them."""
     spec = twin.friction
 
-    def rest_moment(u: float) -> float:
-        s = steady.solve(
-            cfg.lam(u),
-            cfg.eta_te,
-            spec.calibration_gearing * cfg.eta_te,
-            spring_locked=cfg.spring_locked,
-        )
-        return 2.0 * abs(float(s.moment_at_rest[0])) * cfg.dynamic_pressure_scale(u)
+    def both_wings_at_rest(u: float) -> float:
+        eta_le = spec.calibration_gearing * cfg.eta_te
+        return 2.0 * abs(rest_moment(steady, cfg, u, cfg.eta_te, eta_le, cfg.spring_locked))
 
     breakaway = (
         spec.breakaway_moment
         if spec.breakaway_moment is not None
-        else rest_moment(spec.start_speed)
+        else both_wings_at_rest(spec.start_speed)
     )
     sliding = (
-        spec.sliding_moment if spec.sliding_moment is not None else rest_moment(spec.stop_speed)
+        spec.sliding_moment
+        if spec.sliding_moment is not None
+        else both_wings_at_rest(spec.stop_speed)
     )
     return DryFriction(breakaway=breakaway, sliding=min(sliding, breakaway))
 
@@ -116,32 +133,11 @@ class Rig:
             self._kind = rl.DENSE_LTI
             rom = ReducedOrderStepper(self.steady.aero, cfg.elastic_axis, twin.rom_modes)
             self._lti = rom.kernel_arrays()
-            i1, z1 = np.zeros(1, dtype=np.intp), np.zeros(1)
-            self._fo: tuple[Any, ...] = (
-                np.zeros(3),
-                np.zeros((1, 3)),
-                z1,
-                z1,
-                np.zeros(5),
-                np.zeros(5),
-                i1,
-                i1,
-                i1,
-                np.zeros(5),
-                z1,
-            )
+            self._fo = FullOrderStepper.placeholder_kernel_arrays()
         else:
             self._kind = rl.FULL_ORDER
             self._fo = FullOrderStepper(self.steady.aero, cfg.elastic_axis).kernel_arrays()
-            self._lti = (
-                np.zeros(1),
-                np.zeros((2, 1)),
-                np.zeros((2, 4)),
-                np.zeros((1, 1)),
-                np.zeros((1, 4)),
-                np.zeros(4),
-                np.zeros(1),
-            )
+            self._lti = ReducedOrderStepper.placeholder_kernel_arrays()
         self.inertia = (
             twin.roll_inertia
             or InertiaModel(
@@ -274,20 +270,9 @@ class Rig:
     def state(self) -> RigState:
         st = self._st
         return RigState(
-            float(st[rl.T]),
-            float(st[rl.U]),
-            float(st[rl.U_SET]),
-            float(st[rl.PHI]),
-            float(st[rl.P]),
-            float(st[rl.P_DOT]),
-            float(st[rl.ALPHA]),
-            float(st[rl.ETA_TE]),
-            float(st[rl.ETA_LE]),
-            float(st[rl.M_AERO]),
-            float(st[rl.M_FRIC]),
-            float(st[rl.M_TWIST]),
-            bool(st[rl.LOCKED] > 0.5),
-            self.regime,
+            **{name: float(st[i]) for name, i in _STATE_SLOTS.items()},
+            spring_locked=bool(st[rl.LOCKED] > 0.5),
+            regime=self.regime,
         )
 
     # ---------------------------------------------------------------- stepping

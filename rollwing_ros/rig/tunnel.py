@@ -1,9 +1,25 @@
-"""Tunnel airspeed dynamics: a first-order lag with a rate limit (a real tunnel cannot jump)."""
+"""Tunnel airspeed dynamics: a first-order lag with a rate limit (a real tunnel cannot jump).
+
+:func:`tunnel_advance` is the law, compiled; the rig's time loop (rollwing_ros.rig.loop) runs it
+every step with a :class:`TunnelModel`'s parameters, and :meth:`TunnelModel.advance` runs the same
+function.
+"""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+
+from numba import njit
+
+
+@njit(cache=True)
+def tunnel_advance(u, u_set, dt, tau, rate, u_max):  # type: ignore[no-untyped-def]
+    """Airspeed after ``dt``: the first-order lag of time constant ``tau`` towards ``u_set``, exact
+    over dt (none for tau = 0), its step limited to +-rate dt, clipped to [0, u_max]."""
+    target = u_set + (u - u_set) * math.exp(-dt / tau) if tau > 0.0 else u_set
+    step = min(rate * dt, max(-rate * dt, target - u))
+    return min(max(u + step, 0.0), u_max)
 
 
 @dataclass(frozen=True)
@@ -29,10 +45,15 @@ class TunnelModel:
             raise ValueError(f"tunnel max speed must be > 0 (got {self.max_speed})")
 
     def advance(self, speed: float, setpoint: float, dt: float) -> float:
-        """Airspeed after dt seconds (exact for the lag within the rate limit, per step)."""
-        if self.time_constant > 0.0:
-            target = setpoint + (speed - setpoint) * math.exp(-dt / self.time_constant)
-        else:
-            target = setpoint
-        step = max(-self.max_rate * dt, min(self.max_rate * dt, target - speed))
-        return min(max(speed + step, 0.0), self.max_speed)
+        """Airspeed after dt seconds (exact for the lag within the rate limit, per step): the
+        rig's law, :func:`tunnel_advance`, with float64 arguments as the rig passes them."""
+        return float(
+            tunnel_advance(
+                float(speed),
+                float(setpoint),
+                float(dt),
+                float(self.time_constant),
+                float(self.max_rate),
+                float(self.max_speed),
+            )
+        )

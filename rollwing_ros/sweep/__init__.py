@@ -1,1 +1,2 @@
-"""Tunnel ramps (layer 3/4, no ROS): ramp profiles, steady-point judgement and the sweep's results."""
+"""Tunnel ramps, without ROS: ramp profiles (profile), the sweep's state machine (sequencer) and the
+speeds its steady points show (summary)."""

@@ -24,7 +24,7 @@ from typing import Any
 import numpy as np
 
 from rollwing_ros.aeroelastic.units import to_si
-from rollwing_ros.yamlfile import read_mapping, resolve
+from rollwing_ros.config.yamlfile import read_mapping, resolve
 
 PROFILE_DIR = Path(__file__).resolve().parents[2] / "scripts" / "profiles"
 

@@ -12,7 +12,7 @@ from rollwing_ros.aero import thin_airfoil as ta
 from rollwing_ros.aero.lattice import ControlSurface, Lattice
 from rollwing_ros.aero.uvlm import VortexLattice
 from rollwing_ros.validation import paper
-from rollwing_ros.validation.compare import entry
+from rollwing_ros.validation.entry import entry
 
 #: The three unit step inputs of the validation (alpha = 1 rad, eta_le = 1 rad, eta_te = 1 rad).
 STEP_INPUTS = {"alpha": {"alpha": 1.0}, "eta_te": {"eta_te": 1.0}, "eta_le": {"eta_le": 1.0}}

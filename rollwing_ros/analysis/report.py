@@ -1,0 +1,112 @@
+"""Everything compare says about a bag, as a dict (JSON), a markdown table and files."""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from rollwing_ros.analysis.figure import draw
+from rollwing_ros.analysis.model_curves import gearing_check
+from rollwing_ros.analysis.steady_points import recorded_result, steady_points, summary_dict
+from rollwing_ros.bag.reader import BagError, read_bag
+from rollwing_ros.sweep.summary import RISING, summarise
+
+TOPICS = ("/r30a", "/tunnel/state", "/sweep/result", "/gearing/schedule", "/wing/state")
+
+
+def analyse(
+    path: str, window: float, printed: Mapping[str, dict[str, Any]] | None = None
+) -> dict[str, Any]:
+    """Everything compare says about one bag (never raises for a damaged bag).
+
+    ``printed``: the paper's experimental speeds by gearing ratio ("-1", "0", "1"), set beside a
+    flexible run of that ratio (rollwing_ros.validation.paper.EXPERIMENT).
+    """
+    try:
+        data = read_bag(path, TOPICS)
+    except BagError as err:
+        return {"bag": path, "problems": [str(err)], "points": []}
+    pts = steady_points(data, window)
+    rec = recorded_result(data)
+    out: dict[str, Any] = {
+        "bag": path,
+        "problems": [f"{p.path}: {p.problem}" for p in data.problems],
+        "messages": {k: len(v) for k, v in data.messages.items()},
+        "recorded_result": rec,
+        "extracted": summary_dict(summarise(pts)),
+        "points": [
+            {
+                "airspeed": p.airspeed,
+                "roll_rate": p.roll_rate,
+                "std": p.roll_rate_std,
+                "branch": "rising" if p.branch == RISING else "falling",
+                "stuck": p.stuck,
+            }
+            for p in pts
+        ],
+    }
+    gear = gearing_check(data, pts, window)
+    if gear is not None:
+        out["gearing"] = gear
+    if rec is not None and gear is None:
+        key = str(int(rec["gearing_ratio"])) if float(rec["gearing_ratio"]).is_integer() else None
+        if printed is not None and key is not None and key in printed and not rec["spring_locked"]:
+            out["paper"] = printed[key]
+    return out
+
+
+def markdown(results: list[dict[str, Any]]) -> str:
+    lines = ["# Tunnel tests: twin over ROS 2 against its sweep result and the paper", ""]
+    for res in results:
+        lines += [f"## {res['bag']}", ""]
+        for prob in res["problems"]:
+            lines.append(f"- **problem**: {prob}")
+        if not res["points"]:
+            lines += ["No steady points could be extracted.", ""]
+            continue
+        ex, rec, pp = res["extracted"], res.get("recorded_result") or {}, res.get("paper") or {}
+        lines += [
+            "| speed (m/s) | from the bag's R30A | sweep result | paper |",
+            "|---|---|---|---|",
+        ]
+        rows = (
+            ("start (rising)", "start_speed", "start_speed"),
+            ("stop (falling)", "stop_speed", "stop_speed"),
+            ("reversal, rising", "reversal_speed_rising", "reversal_speed_no_friction"),
+            ("reversal, falling", "reversal_speed_falling", "reversal_speed_no_friction"),
+            ("friction band, rising", "friction_band_rising", "friction_band"),
+            ("friction band, falling", "friction_band_falling", "friction_band"),
+        )
+        for label, key, pkey in rows:
+            lines.append(f"| {label} | {ex.get(key)} | {rec.get(key)} | {pp.get(pkey)} |")
+        gear = res.get("gearing")
+        if gear:
+            lines += [
+                "",
+                f"Adaptive gearing '{gear['mode']}', r flips at {gear['switching_speeds']} m/s; "
+                f"largest deviation of the twin from the model at its rolling points: "
+                f"{100 * gear['max_deviation']:.2f} %"
+                if gear["max_deviation"] is not None
+                else "",
+                "",
+                "| U (m/s) | eta_te (deg) | eta_le (deg) | twin p (rad/s) | model p (rad/s) | deviation |",
+                "|---|---|---|---|---|---|",
+            ]
+            lines += [
+                f"| {q['airspeed']:.2f} | {math.degrees(q['eta_te']):.2f} | {math.degrees(q['eta_le']):.2f} | "
+                f"{q['twin']:.3f} | {q['model']:.3f} | {100 * q['deviation']:+.2f} % |"
+                for q in gear["points"]
+            ]
+        lines += ["", f"{len(res['points'])} steady points; messages read: {res['messages']}", ""]
+    return "\n".join(lines) + "\n"
+
+
+def write(results: list[dict[str, Any]], out: Path) -> None:
+    """comparison.json, comparison.md and comparison.png in ``out``."""
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "comparison.json").write_text(json.dumps(results, indent=2, default=str) + "\n")
+    (out / "comparison.md").write_text(markdown(results))
+    draw(results, out / "comparison.png")

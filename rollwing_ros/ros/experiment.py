@@ -1,0 +1,204 @@
+"""One scripted tunnel test over ROS 2, launched and recorded (the library behind
+``python -m rollwing_ros.experiment``).
+
+Starts the sim node (owning the clock, as fast as it can), the recorder and the sweep controller
+as separate processes on a private ROS domain (our own launcher: the wheels have no ros2 launch),
+runs the ramp profile and stops everything cleanly, leaving bags/<name>/ (metadata.yaml,
+<name>_0.mcap). A progress line shows the phase, the airspeed and the roll rate. If any process
+fails, the others are stopped and the failure is reported with its log.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable, Mapping
+from pathlib import Path
+from typing import Any
+
+from diagnostic_msgs.msg import DiagnosticArray
+from rclpy.qos import QoSProfile
+
+from rollwing_ros.ros import qos
+from rollwing_ros.ros.graph import Graph, fresh_domain_id
+from rollwing_ros.ros.launch import NodeProcess, NodeSpec
+from rollwing_ros.ros.recorder import recorded_count
+from rollwing_ros.sweep.profile import load_profile
+
+#: The twin as a recorded tunnel test runs it: owning the clock (sim time), starting in real time,
+#: its sensor streams reliable so that the recorder loses nothing.
+TWIN_PARAMETERS: dict[str, Any] = {"own_clock": True, "time_scale": 1.0, "reliable_sensors": True}
+
+
+def twin(parameters: Mapping[str, Any] | None = None) -> NodeSpec:
+    """The sim node with TWIN_PARAMETERS, overridden by ``parameters``."""
+    return NodeSpec("rollwing_ros.sim_node", parameters={**TWIN_PARAMETERS, **(parameters or {})})
+
+
+def recorder(bag_dir: Path) -> NodeSpec:
+    """The recorder of every topic into ``bag_dir``."""
+    return NodeSpec("rollwing_ros.recorder", arguments=("--output", str(bag_dir)))
+
+
+class ExperimentFailed(RuntimeError):
+    """A process of the experiment failed; the message says which and why."""
+
+
+def run(
+    profile: str,
+    bag_dir: Path,
+    r30a_rate: float,
+    timeout: float,
+    quiet: bool = False,
+    sim_params: Mapping[str, Any] | None = None,
+    gearing: Mapping[str, Any] | None = None,
+) -> Path:
+    """Run one profile; returns the bag directory.
+
+    ``sim_params`` override the sim node's parameters; ``gearing`` (the gearing node's
+    parameters) starts the gearing node, which then sets the surfaces.
+    """
+    from rollwing_msgs.msg import SweepResult, SweepStatus
+
+    prof = load_profile(profile)
+    domain = int(os.environ.get("ROLLWING_DOMAIN_ID", 0)) or fresh_domain_id()
+    logs = bag_dir.parent / f".{bag_dir.name}_logs"
+    logs.mkdir(parents=True, exist_ok=True)
+    sim = NodeProcess(
+        twin({"r30a.sample_rate": r30a_rate, **(sim_params or {})}),
+        domain_id=domain,
+        log_path=str(logs / "sim.log"),
+    )
+    rec = NodeProcess(
+        recorder(bag_dir),
+        domain_id=domain,
+        log_path=str(logs / "recorder.log"),
+    )
+    sweep = NodeProcess(
+        NodeSpec("rollwing_ros.sweep_node", parameters={"profile": profile}),
+        domain_id=domain,
+        log_path=str(logs / "sweep.log"),
+    )
+    procs = {"sim node": sim, "recorder": rec, "sweep controller": sweep}
+    if gearing is not None:
+        procs["gearing node"] = NodeProcess(
+            NodeSpec("rollwing_ros.gearing_node", parameters=gearing),
+            domain_id=domain,
+            log_path=str(logs / "gearing.log"),
+        )
+
+    def check() -> None:
+        for name, p in procs.items():
+            if p.proc is not None and not p.alive():
+                raise ExperimentFailed(
+                    f"the {name} exited with code {p.proc.returncode}:\n{p.log()[-2000:]}"
+                )
+
+    t0 = time.monotonic()
+    try:
+        sim.start()
+        rec.start()
+        with Graph(domain) as g:
+            results = g.collect(SweepResult, "/sweep/result", qos.LATCHED)
+            status = g.collect(SweepStatus, "/sweep/status", QoSProfile(depth=50))
+            diagnostics = g.collect(DiagnosticArray, "/diagnostics", QoSProfile(depth=50))
+
+            def recorder_ready() -> bool:
+                check()
+                return all(g.node.count_subscribers(t) >= 1 for t in ("/r30a", "/tunnel/state"))
+
+            if not g.spin_until(recorder_ready, 30.0):
+                raise ExperimentFailed("the recorder did not subscribe to the twin within 30 s")
+            if "gearing node" in procs:
+                procs["gearing node"].start()
+
+                def gearing_ready() -> bool:
+                    check()
+                    return g.node.count_publishers("/surfaces/command") >= 1
+
+                if not g.spin_until(gearing_ready, 30.0):
+                    raise ExperimentFailed("the gearing node did not come up within 30 s")
+            sweep.start()
+
+            def sweep_ready() -> bool:
+                check()
+                return g.node.count_publishers("/sweep/status") >= 1
+
+            if not g.spin_until(sweep_ready, 30.0):
+                raise ExperimentFailed("the sweep controller did not come up within 30 s")
+
+            # the recorder (beside this graph) must be subscribed to the sweep topics before the
+            # twin speeds up
+            def recorder_on_sweep() -> bool:
+                check()
+                return all(
+                    g.node.count_subscribers(t) >= 2 for t in ("/sweep/status", "/sweep/result")
+                )
+
+            if not g.spin_until(recorder_on_sweep, 30.0):
+                raise ExperimentFailed(
+                    "the recorder did not subscribe to the sweep topics within 30 s"
+                )
+            set_time_scale(g, 0.0)
+            last = ""
+            while not results:
+                check()
+                if time.monotonic() - t0 > timeout:
+                    raise ExperimentFailed(f"no sweep result after {timeout:.0f} s")
+                g.spin_until(lambda: bool(results), 0.5)
+                if status and not quiet:
+                    s = status[-1]
+                    line = (
+                        f"\r[{time.monotonic() - t0:5.1f} s] {prof.name}: {s.phase:<9} point "
+                        f"{s.point_index + 1:3d}/{s.point_count} U = {s.airspeed:5.2f} m/s "
+                        f"(set {s.airspeed_setpoint:5.2f}) p = {-s.roll_rate:+7.3f} rad/s"
+                    )
+                    if line != last:
+                        print(line, end="", flush=True)
+                        last = line
+            if not quiet:
+                print()
+            # the latched messages must be in the bag before their publishers stop
+            latched = ["/sweep/result"] + (["/gearing/schedule"] if "gearing node" in procs else [])
+            wait_until_recorded(g, diagnostics, latched, check, 30.0)
+    finally:
+        for name in ("sweep controller", "gearing node", "sim node", "recorder"):
+            if name in procs:
+                procs[name].stop()
+    if rec.proc is not None and rec.proc.returncode not in (0, None):
+        raise ExperimentFailed(
+            f"the recorder failed (code {rec.proc.returncode}):\n{rec.log()[-2000:]}"
+        )
+    return bag_dir
+
+
+def wait_until_recorded(
+    g: Graph,
+    diagnostics: list[DiagnosticArray],
+    topics: list[str],
+    check: Callable[[], None],
+    timeout: float,
+) -> None:
+    """Spin until the recorder's /diagnostics say each of ``topics`` has a message in the bag."""
+
+    def recorded() -> bool:
+        check()
+        seen: dict[str, int] = {}
+        for msg in diagnostics:
+            for t in topics:
+                n = recorded_count(msg, t)
+                if n is not None:
+                    seen[t] = max(seen.get(t, 0), n)
+        return all(seen.get(t, 0) >= 1 for t in topics)
+
+    if not g.spin_until(recorded, timeout):
+        raise ExperimentFailed(
+            f"the recorder did not report {', '.join(topics)} in the bag within {timeout:.0f} s"
+        )
+
+
+def set_time_scale(g: Graph, scale: float) -> None:
+    """Let the twin run as fast as it can once everything listens (a parameter set on the sim)."""
+    refused = g.set_parameters("rollwing_sim", {"time_scale": scale})
+    if refused:
+        raise ExperimentFailed(f"the sim node refused time_scale: {'; '.join(refused)}")

@@ -1,0 +1,147 @@
+"""Adaptive gearing of the control surfaces: ``python -m rollwing_ros.gearing_node
+[--ros-args -p mode:=max_roll -p eta_te_max:=0.0873 ...]``.
+
+Subscribes /tunnel/state (the measured airspeed), publishes /surfaces/command from the schedule
+of rollwing_ros.aeroelastic.gearing through rollwing_ros.control.gearing_controller (hysteresis on
+switching, rate limits, safe hold on a NaN or stale airspeed), and /gearing/schedule latched.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import numpy as np
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+from rclpy.node import Node
+from rollwing_msgs.msg import GearingSchedule, SurfaceCommand, TunnelState
+
+from rollwing_ros.aeroelastic import gearing
+from rollwing_ros.aeroelastic.config import ConfigError, load_config
+from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
+from rollwing_ros.control.gearing_controller import GearingController, GearingSettings
+from rollwing_ros.interfaces.stamps import header_seconds
+from rollwing_ros.ros import qos
+from rollwing_ros.ros.runner import run_node
+
+PARAMS = {
+    "mode": ("max_roll", "max_roll or least_deflection", None),
+    "eta_te_max": (math.radians(5.0), "trailing-edge deflection limit, rad", (1e-4, 0.785)),
+    "eta_le_max": (math.radians(5.0), "leading-edge deflection limit, rad", (1e-4, 0.785)),
+    "target_roll_rate": (
+        3.0,
+        "roll rate for least_deflection, rad/s (paper sign)",
+        (-100.0, 100.0),
+    ),
+    "rate_limit": (math.radians(20.0), "surface rate limit, rad/s", (1e-4, 100.0)),
+    "hysteresis": (0.5, "airspeed hysteresis around a switching speed, m/s", (0.0, 10.0)),
+    "stale_timeout": (
+        1.0,
+        "hold the command when no airspeed came for this long, s (wall)",
+        (0.01, 60.0),
+    ),
+    "config": ("experimental_rig", "rig configuration the schedule is computed for", None),
+    "u_min": (3.0, "lowest airspeed of the schedule grid, m/s", (0.5, 200.0)),
+    "u_max": (40.0, "highest airspeed of the schedule grid, m/s", (0.5, 200.0)),
+}
+
+
+class GearingNode(Node):
+    """Schedules eta_te and eta_le with the measured airspeed."""
+
+    def __init__(self) -> None:
+        super().__init__("rollwing_gearing")
+        v = {}
+        for name, (default, desc, rng) in PARAMS.items():
+            d = ParameterDescriptor(description=desc, read_only=True)
+            if rng is not None:
+                d.floating_point_range = [
+                    FloatingPointRange(from_value=rng[0], to_value=rng[1], step=0.0)
+                ]
+            self.declare_parameter(name, default, d)
+            v[name] = self.get_parameter(name).value
+        cfg = load_config(v["config"])
+        model = SteadyAeroelastic(cfg.build_lattice(), cfg.elastic_axis)
+        u = np.linspace(float(v["u_min"]), float(v["u_max"]), 371)
+        sens = gearing.sensitivities(model, cfg, u)
+        settings = GearingSettings(
+            mode=str(v["mode"]),
+            eta_te_max=float(v["eta_te_max"]),
+            eta_le_max=float(v["eta_le_max"]),
+            target_roll_rate=float(v["target_roll_rate"]),
+            rate_limit=float(v["rate_limit"]),
+            hysteresis=float(v["hysteresis"]),
+            stale_timeout=float(v["stale_timeout"]),
+        )
+        self.ctl = GearingController(sens, cfg.chord, settings)
+        self.pub = self.create_publisher(SurfaceCommand, "surfaces/command", qos.RELIABLE)
+        self.pub_schedule = self.create_publisher(GearingSchedule, "gearing/schedule", qos.LATCHED)
+        self.create_subscription(TunnelState, "tunnel/state", self.on_tunnel, qos.SENSOR)
+        self.create_timer(0.25, self.check_stale)
+        self.wall_last = time.monotonic()
+        self.holding = False
+        self.publish_schedule(sens, settings, cfg.chord)
+        self.get_logger().info(
+            f"gearing '{settings.mode}' within +-{math.degrees(settings.eta_te_max):.1f} / "
+            f"+-{math.degrees(settings.eta_le_max):.1f} deg; r flips at "
+            + ", ".join(f"{s:.2f}" for s in self.ctl.switches)
+            + " m/s"
+        )
+
+    def publish_schedule(
+        self, sens: gearing.Sensitivities, st: GearingSettings, chord: float
+    ) -> None:
+        if st.mode == "max_roll":
+            sch = gearing.max_roll_rate(sens, st.eta_te_max, st.eta_le_max, chord)
+        else:
+            sch = gearing.least_deflection(
+                sens, st.target_roll_rate, st.eta_te_max, st.eta_le_max, chord
+            )
+        m = GearingSchedule(
+            mode=st.mode,
+            eta_te_max=st.eta_te_max,
+            eta_le_max=st.eta_le_max,
+            target_roll_rate=st.target_roll_rate,
+            hysteresis=st.hysteresis,
+        )
+        m.header.stamp = self.get_clock().now().to_msg()
+        m.switching_speeds = [float(x) for x in self.ctl.switches]
+        m.airspeed, m.eta_te, m.eta_le = (
+            sch.airspeed.tolist(),
+            sch.eta_te.tolist(),
+            sch.eta_le.tolist(),
+        )
+        m.roll_rate = sch.roll_rate.tolist()
+        self.pub_schedule.publish(m)
+
+    def on_tunnel(self, msg: TunnelState) -> None:
+        self.wall_last = time.monotonic()
+        t = header_seconds(msg)
+        cmd = self.ctl.update(t, msg.airspeed)
+        if cmd is None:
+            if not self.holding:
+                self.get_logger().warning(self.ctl.hold_reason)
+            self.holding = True
+            return
+        if self.holding:
+            self.get_logger().info("airspeed valid again: gearing resumed")
+        self.holding = False
+        c = SurfaceCommand(eta_te=cmd[0], eta_le=cmd[1])
+        c.header.stamp = msg.header.stamp
+        self.pub.publish(c)
+
+    def check_stale(self) -> None:
+        gap = time.monotonic() - self.wall_last
+        if gap > self.ctl.cfg.stale_timeout and not self.holding:
+            self.holding = True
+            self.get_logger().warning(f"no airspeed for {gap:.2f} s: holding the last command")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point."""
+    return run_node(GearingNode, "rollwing_gearing", argv, (ConfigError, ValueError))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

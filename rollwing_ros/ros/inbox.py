@@ -1,0 +1,104 @@
+"""Subscriptions that a node drains itself, without rclpy's executor.
+
+:class:`Inbox` holds a subscription on a private node that no executor spins, so that nothing
+takes from it but :meth:`Inbox.take`: a loop can poll it at every step for the cost of one
+take_message (microseconds when it is empty) where a spin of the executor costs about a
+millisecond. The twin polls its commands this way after every chunk of sim time, so that a command
+takes effect within one chunk however fast the twin runs.
+
+:class:`StampSampler` takes a fast stamped stream (the R30A channel at 1 kHz, or far more in sim
+time) at a bounded rate: a node that only needs tens or hundreds of samples per second of stamp
+time should not pay the executor for every message (at the twin's sim-time rates the callback
+overhead alone takes a core). It drains a raw, best-effort inbox (bytes only), reads each message's
+``header.stamp`` straight from the CDR bytes, and deserialises just the messages whose stamps are at
+least ``1 / rate`` apart: what it keeps is spaced evenly in stamp time whatever the publisher's rate
+or the time scale.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Iterator
+from typing import Any
+
+from rclpy.node import Node
+from rclpy.qos import QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
+from rclpy.serialization import deserialize_message
+
+from rollwing_ros.interfaces.stamps import cdr_header_stamp
+
+_ids = itertools.count()
+
+
+def take_all(sub: Any, msg_type: Any, raw: bool) -> Iterator[tuple[Any, dict[str, Any]]]:
+    """Everything waiting on subscription ``sub``, oldest first, as (message or bytes, info):
+    take_message until it returns nothing (info has the sequence number and source time)."""
+    while True:
+        got = sub.handle.take_message(msg_type, raw)
+        if got is None:
+            return
+        yield got
+
+
+class Inbox:
+    """Messages of ``msg_type`` on ``topic`` (QoS ``qos``), taken only by :meth:`take`."""
+
+    def __init__(self, owner: Node, msg_type: Any, topic: str, qos: QoSProfile, raw: bool = False):
+        self.msg_type = msg_type
+        self.raw = raw
+        # A node of its own, never added to an executor; it shares the owner's context (and so
+        # its domain and remappings) and namespace, so relative topic names resolve alike.
+        self._node = Node(
+            f"{owner.get_name()}_inbox_{next(_ids)}",
+            namespace=owner.get_namespace(),
+            context=owner.context,
+            start_parameter_services=False,
+        )
+        self._sub = self._node.create_subscription(msg_type, topic, lambda _m: None, qos, raw=raw)
+
+    def take(self) -> list[Any]:
+        """Everything that arrived since the last call, oldest first (bytes if ``raw``)."""
+        return [data for data, _info in take_all(self._sub, self.msg_type, self.raw)]
+
+    def destroy(self) -> None:
+        self._node.destroy_node()
+
+
+class StampSampler:
+    """Messages of ``msg_type`` on ``topic``, at most ``rate`` per second of their stamps."""
+
+    def __init__(self, owner: Node, msg_type: Any, topic: str, rate: float, depth: int = 5000):
+        if not rate > 0.0:
+            raise ValueError(f"sample rate {rate} Hz: must be positive")
+        self.msg_type = msg_type
+        self.period = 1.0 / rate
+        self.t_last = -float("inf")
+        self.received = 0
+        self.kept = 0
+        qos = QoSProfile(
+            history=QoSHistoryPolicy.KEEP_LAST,
+            depth=depth,
+            reliability=QoSReliabilityPolicy.BEST_EFFORT,
+        )
+        self._inbox = Inbox(owner, msg_type, topic, qos, raw=True)
+
+    def take(self) -> list[Any]:
+        """Everything that arrived since the last call, thinned to the rate, oldest first."""
+        out: list[Any] = []
+        for data in self._inbox.take():
+            self.received += 1
+            try:
+                t = cdr_header_stamp(data)
+            except ValueError:
+                continue
+            if t < self.t_last:
+                self.t_last = -float("inf")  # the stamps went back (a reset, a new run): follow
+            if t - self.t_last < self.period * (1.0 - 1e-6):
+                continue
+            self.t_last = t
+            self.kept += 1
+            out.append(deserialize_message(data, self.msg_type))
+        return out
+
+    def destroy(self) -> None:
+        self._inbox.destroy()

@@ -1,0 +1,344 @@
+"""The sim node's parameters: one per rig-configuration field, with description, range and unit.
+
+The rig configuration (YAML, :mod:`rollwing_ros.aeroelastic.config` and
+:mod:`rollwing_ros.rig.twin_config`) is the one source of truth; each parameter here maps onto one
+field of it, defaults to the file's value and overrides it when set (``-p`` or a params file).
+Parameters marked runtime may be changed while the node runs (validated in the callback).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from typing import Any
+
+from rollwing_ros.aeroelastic.config import RigConfig
+from rollwing_ros.rig.rig import Rig
+from rollwing_ros.rig.twin_config import TwinConfig
+
+#: How a run-time change of a parameter reaches the running rig.
+Apply = Callable[[Rig, Any], None]
+
+
+@dataclass(frozen=True)
+class ParamSpec:
+    """One node parameter that maps onto a field of the rig configuration.
+
+    ``apply`` is set for the parameters that may change while the node runs: it hands the new
+    value to the running rig (which validates it).
+    """
+
+    name: str
+    description: str
+    lo: float | None
+    hi: float | None
+    get: Callable[[RigConfig, TwinConfig], Any]
+    put: Callable[[RigConfig, TwinConfig, Any], tuple[RigConfig, TwinConfig]]
+    apply: Apply | None = None
+
+    @property
+    def runtime(self) -> bool:
+        return self.apply is not None
+
+
+@dataclass(frozen=True)
+class NodeParam:
+    """One parameter of the node itself (time, publishing), not of the rig configuration."""
+
+    name: str
+    default: Any
+    description: str
+    lo: float | None = None
+    hi: float | None = None
+    runtime: bool = False
+
+
+def _cfg(field: str) -> tuple[Callable[..., Any], Callable[..., tuple[RigConfig, TwinConfig]]]:
+    return (lambda c, t: getattr(c, field)), (lambda c, t, v: (replace(c, **{field: v}), t))
+
+
+def _twin(field: str) -> tuple[Callable[..., Any], Callable[..., tuple[RigConfig, TwinConfig]]]:
+    return (lambda c, t: getattr(t, field)), (lambda c, t, v: (c, replace(t, **{field: v})))
+
+
+def _sub(
+    owner: str, field: str
+) -> tuple[Callable[..., Any], Callable[..., tuple[RigConfig, TwinConfig]]]:
+    """A field of a nested dataclass of the twin (friction, tunnel, r30a) or of the lattice."""
+    if owner == "lattice":
+        return (lambda c, t: getattr(c.lattice, field)), (
+            lambda c, t, v: (replace(c, lattice=replace(c.lattice, **{field: v})), t)
+        )
+    return (lambda c, t: getattr(getattr(t, owner), field)), (
+        lambda c, t, v: (c, replace(t, **{owner: replace(getattr(t, owner), **{field: v})}))
+    )
+
+
+def _nullable(getter: Callable[..., Any]) -> Callable[..., Any]:
+    """ROS parameters have no None: -1 stands for 'calibrate / derive'."""
+    return lambda c, t: -1.0 if getter(c, t) is None else getter(c, t)
+
+
+def _from_nullable(putter: Callable[..., Any]) -> Callable[..., Any]:
+    return lambda c, t, v: putter(c, t, None if v < 0.0 else v)
+
+
+def _tunnel(field: str) -> Apply:
+    """A tunnel parameter: the running rig gets a new tunnel model with that field changed."""
+    return lambda rig, v: rig.set_tunnel(replace(rig.twin.tunnel, **{field: float(v)}))
+
+
+_fb = _sub("friction", "breakaway_moment")
+_fs = _sub("friction", "sliding_moment")
+_ri = _twin("roll_inertia")
+
+SPECS: tuple[ParamSpec, ...] = (
+    ParamSpec(
+        "elastic_axis",
+        "x_e/c: elastic axis of the torsion spring, fraction of chord",
+        0.0,
+        1.0,
+        *_cfg("elastic_axis"),
+    ),
+    ParamSpec(
+        "torsional_stiffness",
+        "K_alpha, N m/rad (the paper's 0.032 kgf m/rad = 0.3138)",
+        1e-6,
+        1e6,
+        *_cfg("torsional_stiffness"),
+    ),
+    ParamSpec("air_density", "rho, kg/m^3", 0.1, 2.0, *_cfg("air_density")),
+    ParamSpec(
+        "spring_locked",
+        "true: torsion spring locked (rigid case), false: flexible",
+        None,
+        None,
+        *_cfg("spring_locked"),
+        apply=lambda rig, v: rig.set_spring_locked(bool(v)),
+    ),
+    ParamSpec(
+        "eta_te",
+        "initial trailing-edge rotation, rad (trailing edge down positive)",
+        -0.785,
+        0.785,
+        *_cfg("eta_te"),
+    ),
+    ParamSpec("gearing_ratio", "initial r = eta_le/eta_te", -10.0, 10.0, *_cfg("gearing_ratio")),
+    ParamSpec(
+        "lattice.km", "chordwise vortex elements on the wing", 1, 400, *_sub("lattice", "km")
+    ),
+    ParamSpec("lattice.kn", "spanwise strips", 1, 200, *_sub("lattice", "kn")),
+    ParamSpec("lattice.n_wake", "wake elements per strip", 1, 2000, *_sub("lattice", "n_wake")),
+    ParamSpec(
+        "lattice.relaxation",
+        "relaxation factor of the last wake element",
+        0.0,
+        0.9999,
+        *_sub("lattice", "relaxation"),
+    ),
+    ParamSpec(
+        "aero_model",
+        "unsteady aerodynamics: full (Eq. 16) or rom (Eq. 17)",
+        None,
+        None,
+        *_twin("aero_model"),
+    ),
+    ParamSpec(
+        "rom_modes",
+        "R_a: aerodynamic modes kept by the reduced-order model",
+        1,
+        2000,
+        *_twin("rom_modes"),
+    ),
+    ParamSpec(
+        "roll_inertia",
+        "roll moment of inertia, kg m^2 (-1: derived from geometry and materials)",
+        -1.0,
+        1.0,
+        _nullable(_ri[0]),
+        _from_nullable(_ri[1]),
+        apply=lambda rig, v: rig.set_roll_inertia(v) if v >= 0.0 else None,
+    ),
+    ParamSpec(
+        "friction.breakaway_moment",
+        "breakaway (static) friction, N m (-1: calibrated from friction.start_speed)",
+        -1.0,
+        1.0,
+        _nullable(_fb[0]),
+        _from_nullable(_fb[1]),
+        apply=lambda rig, v: rig.set_friction(
+            v if v >= 0.0 else rig.friction.breakaway, rig.friction.sliding
+        ),
+    ),
+    ParamSpec(
+        "friction.sliding_moment",
+        "sliding (kinetic) friction, N m (-1: calibrated from friction.stop_speed)",
+        -1.0,
+        1.0,
+        _nullable(_fs[0]),
+        _from_nullable(_fs[1]),
+        apply=lambda rig, v: rig.set_friction(
+            rig.friction.breakaway, v if v >= 0.0 else rig.friction.sliding
+        ),
+    ),
+    ParamSpec(
+        "friction.start_speed",
+        "U_d for the breakaway calibration at r = 0, m/s",
+        0.1,
+        100.0,
+        *_sub("friction", "start_speed"),
+    ),
+    ParamSpec(
+        "friction.stop_speed",
+        "stop speed for the sliding calibration at r = 0, m/s",
+        0.1,
+        100.0,
+        *_sub("friction", "stop_speed"),
+    ),
+    ParamSpec(
+        "torsion_inertia",
+        "torsional inertia of the wing, kg m^2 (0: quasi-static torsion)",
+        0.0,
+        1.0,
+        *_twin("torsion_inertia"),
+    ),
+    ParamSpec(
+        "torsion_damping", "torsional damping, N m s/rad", 0.0, 10.0, *_twin("torsion_damping")
+    ),
+    ParamSpec(
+        "tunnel.time_constant",
+        "tunnel airspeed lag, s",
+        0.0,
+        60.0,
+        *_sub("tunnel", "time_constant"),
+        apply=_tunnel("time_constant"),
+    ),
+    ParamSpec(
+        "tunnel.max_rate",
+        "tunnel airspeed rate limit, m/s^2",
+        1e-3,
+        100.0,
+        *_sub("tunnel", "max_rate"),
+        apply=_tunnel("max_rate"),
+    ),
+    ParamSpec(
+        "tunnel.max_speed",
+        "tunnel top speed, m/s",
+        0.1,
+        200.0,
+        *_sub("tunnel", "max_speed"),
+        apply=_tunnel("max_speed"),
+    ),
+    ParamSpec(
+        "max_deflection",
+        "control-surface deflection limit, rad",
+        1e-3,
+        0.785,
+        *_twin("max_deflection"),
+        apply=lambda rig, v: rig.set_max_deflection(v),
+    ),
+    ParamSpec(
+        "r30a.sample_rate",
+        "R30A channel sample rate, Hz",
+        1.0,
+        20000.0,
+        *_sub("r30a", "sample_rate"),
+    ),
+    ParamSpec(
+        "r30a.excitation_voltage",
+        "RVDT excitation, V rms",
+        0.1,
+        30.0,
+        *_sub("r30a", "excitation_voltage"),
+    ),
+    ParamSpec(
+        "r30a.sensitivity",
+        "RVDT sensitivity, V/V per rad",
+        1e-4,
+        10.0,
+        *_sub("r30a", "sensitivity"),
+    ),
+    ParamSpec("r30a.gain", "conditioner gain before the ADC", 0.01, 1e4, *_sub("r30a", "gain")),
+    ParamSpec("r30a.adc_bits", "ADC resolution, bits", 4, 32, *_sub("r30a", "adc_bits")),
+    ParamSpec("r30a.adc_range", "ADC input range, +-V", 0.1, 100.0, *_sub("r30a", "adc_range")),
+    ParamSpec(
+        "r30a.noise_rms",
+        "white noise at the ADC input, V rms",
+        0.0,
+        10.0,
+        *_sub("r30a", "noise_rms"),
+    ),
+    ParamSpec(
+        "r30a.excitation_noise_rms",
+        "noise on the excitation measurement, V rms",
+        0.0,
+        10.0,
+        *_sub("r30a", "excitation_noise_rms"),
+    ),
+    ParamSpec(
+        "r30a.excitation_filter_time",
+        "time constant of the conditioner's low-pass on its excitation reference, s (0: none)",
+        0.0,
+        10.0,
+        *_sub("r30a", "excitation_filter_time"),
+    ),
+    ParamSpec(
+        "r30a.rate_bandwidth",
+        "roll-rate tracker bandwidth, Hz",
+        0.01,
+        1000.0,
+        *_sub("r30a", "rate_bandwidth"),
+    ),
+)
+
+#: The node's own parameters (time and publishing), not part of the rig configuration.
+NODE_PARAMS: tuple[NodeParam, ...] = (
+    NodeParam(
+        "config",
+        "experimental_rig",
+        "rig configuration: a YAML path or a name in rollwing_ros/config",
+    ),
+    NodeParam("own_clock", False, "true: the twin owns time and publishes /clock (sim time)"),
+    NodeParam(
+        "time_scale", 1.0, "sim time per wall time; 0: as fast as possible", 0.0, 1e4, runtime=True
+    ),
+    NodeParam(
+        "state_rate", 100.0, "publish rate of tunnel and wing state, Hz (sim time)", 1.0, 1000.0
+    ),
+    NodeParam("diagnostics_rate", 1.0, "publish rate of /diagnostics, Hz (wall time)", 0.1, 10.0),
+    NodeParam("seed", 0, "seed of the sensor noise", 0, 2**31 - 1),
+    NodeParam(
+        "reliable_sensors",
+        False,
+        "publish the sensor streams reliably (lossless recording) instead of best effort",
+    ),
+    NodeParam(
+        "max_reliable_rate",
+        15000.0,
+        "with reliable_sensors, at most this many R30A messages per second of wall time when "
+        "running as fast as possible, so that readers keep up (a reliable keep-last history "
+        "overwrites what a slow reader has not acknowledged)",
+        100.0,
+        1e7,
+    ),
+)
+
+#: Every rig parameter by name.
+BY_NAME: dict[str, ParamSpec] = {spec.name: spec for spec in SPECS}
+
+
+def apply(cfg: RigConfig, twin: TwinConfig, values: dict[str, Any]) -> tuple[RigConfig, TwinConfig]:
+    """The configuration with every given parameter value applied (validated by the dataclasses)."""
+    for spec in SPECS:
+        if spec.name in values:
+            cfg, twin = spec.put(cfg, twin, values[spec.name])
+    return cfg, twin
+
+
+def defaults(cfg: RigConfig, twin: TwinConfig) -> dict[str, Any]:
+    """Each parameter's value in the configuration file."""
+    out = {}
+    for spec in SPECS:
+        v = spec.get(cfg, twin)
+        out[spec.name] = float(v) if isinstance(v, float) else v
+    return out

@@ -1,0 +1,328 @@
+"""The twin on ROS 2: ``python -m rollwing_ros.sim_node [--ros-args -p name:=value --params-file F]``.
+
+Subscribes  /tunnel/command   rollwing_msgs/TunnelCommand   (reliable)
+            /surfaces/command rollwing_msgs/SurfaceCommand  (reliable)
+Publishes   /r30a             rollwing_msgs/R30AChannel     (sensor data QoS, at the R30A rate)
+            /tunnel/state     rollwing_msgs/TunnelState     (sensor data QoS, state_rate)
+            /wing/state       rollwing_msgs/WingState       (sensor data QoS, state_rate; the truth)
+            /diagnostics      diagnostic_msgs/DiagnosticArray
+            /clock            rosgraph_msgs/Clock           (when own_clock is true)
+Services    /sim/reset        std_srvs/Trigger
+            /sim/lock_spring  std_srvs/SetBool              (true: rigid, false: flexible)
+
+A thin adapter: the rig (rollwing_ros.rig) does all the physics; the node converts messages and
+parameters, owns time and QoS, and rejects bad commands with a logged reason.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+from typing import Any
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rcl_interfaces.msg import (
+    FloatingPointRange,
+    IntegerRange,
+    ParameterDescriptor,
+    SetParametersResult,
+)
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rollwing_msgs.msg import R30AChannel, SurfaceCommand, TunnelCommand, TunnelState, WingState
+from rosgraph_msgs.msg import Clock
+from std_srvs.srv import SetBool, Trigger
+
+from rollwing_ros.aeroelastic.config import ConfigError, load_config
+from rollwing_ros.interfaces.stamps import to_time
+from rollwing_ros.rig.rig import CommandRejected, Rig
+from rollwing_ros.rig.twin_config import twin_from_dict
+from rollwing_ros.ros import qos, rig_params
+from rollwing_ros.ros.cdr_batch import R30ACdr
+from rollwing_ros.ros.inbox import Inbox
+from rollwing_ros.ros.runner import run_node
+
+
+def _descriptor(
+    description: str, lo: Any, hi: Any, read_only: bool, value: Any
+) -> ParameterDescriptor:
+    d = ParameterDescriptor(description=description, read_only=read_only)
+    if lo is not None and isinstance(value, bool) is False:
+        if isinstance(value, int):
+            d.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=0)]
+        elif isinstance(value, float):
+            d.floating_point_range = [
+                FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)
+            ]
+    return d
+
+
+class SimNode(Node):
+    """The digital twin of the tunnel rig."""
+
+    def __init__(self) -> None:
+        super().__init__("rollwing_sim", automatically_declare_parameters_from_overrides=False)
+        node_values = {}
+        for np_ in rig_params.NODE_PARAMS:
+            self.declare_parameter(
+                np_.name,
+                np_.default,
+                _descriptor(np_.description, np_.lo, np_.hi, not np_.runtime, np_.default),
+            )
+            node_values[np_.name] = self.get_parameter(np_.name).value
+        cfg = load_config(node_values["config"])
+        twin = twin_from_dict(cfg.extra.get("twin"))
+        values = {}
+        for spec, (name, default) in zip(
+            rig_params.SPECS, rig_params.defaults(cfg, twin).items(), strict=True
+        ):
+            self.declare_parameter(
+                name,
+                default,
+                _descriptor(spec.description, spec.lo, spec.hi, not spec.runtime, default),
+            )
+            values[name] = self.get_parameter(name).value
+        cfg, twin = rig_params.apply(cfg, twin, values)
+        self.rig = Rig(cfg, twin, seed=int(node_values["seed"]))
+        self.own_clock = bool(node_values["own_clock"])
+        self.time_scale = float(node_values["time_scale"])
+        self.state_period = 1.0 / float(node_values["state_rate"])
+        self.diag_period = 1.0 / float(node_values["diagnostics_rate"])
+        self.rejected: dict[str, int] = {"tunnel": 0, "surfaces": 0, "parameters": 0}
+        self.last_rejection = ""
+        self.published = 0
+        self.origin = 0.0 if self.own_clock else time.time()
+
+        # Reliable sensor streams are paced to what a reader (the recorder) can take.
+        self.sensor_budget = (
+            float(node_values["max_reliable_rate"]) if node_values["reliable_sensors"] else 0.0
+        )
+        sensor_qos = qos.SENSOR_RELIABLE if node_values["reliable_sensors"] else qos.SENSOR
+        self.pub_r30a = self.create_publisher(R30AChannel, "r30a", sensor_qos)
+        self.pub_tunnel = self.create_publisher(TunnelState, "tunnel/state", qos.SENSOR)
+        self.pub_wing = self.create_publisher(WingState, "wing/state", sensor_qos)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", 10)
+        self.pub_clock = self.create_publisher(Clock, "clock", 10) if self.own_clock else None
+        # Commands are polled by the loop after every chunk (poll_commands), not served by the
+        # executor, so that they take effect within one chunk of sim time at any time scale.
+        self.commands = (
+            (Inbox(self, TunnelCommand, "tunnel/command", qos.RELIABLE), self.on_tunnel),
+            (Inbox(self, SurfaceCommand, "surfaces/command", qos.RELIABLE), self.on_surfaces),
+        )
+        self.create_service(Trigger, "sim/reset", self.on_reset)
+        self.create_service(SetBool, "sim/lock_spring", self.on_lock)
+        self.add_on_set_parameters_callback(self.on_parameters)
+        self._next_state = 0.0
+        self._r30a_cdr = R30ACdr("r30a")
+        f = self.rig.friction
+        self.get_logger().info(
+            f"rig '{cfg.name}' ready: {twin.aero_model} model, {self.rig.steady.lattice.n_unknowns} "
+            f"unknowns, I = {self.rig.inertia:.3e} kg m^2, friction breakaway {f.breakaway:.3e} N m, "
+            f"sliding {f.sliding:.3e} N m, R30A at {twin.r30a.sample_rate:g} Hz, "
+            f"{'own clock' if self.own_clock else 'wall clock'}, time scale {self.time_scale:g}"
+        )
+
+    # ------------------------------------------------------------ commands
+    def _reject(self, kind: str, reason: str) -> None:
+        self.rejected[kind] += 1
+        self.last_rejection = f"{kind}: {reason}"
+        self.get_logger().warning(f"rejected {kind} command: {reason}")
+
+    def poll_commands(self) -> None:
+        """Apply every tunnel and surface command that has arrived, in order."""
+        for inbox, handle in self.commands:
+            for msg in inbox.take():
+                handle(msg)
+
+    def on_tunnel(self, msg: TunnelCommand) -> None:
+        try:
+            self.rig.set_airspeed(msg.airspeed_setpoint)
+        except CommandRejected as err:
+            self._reject("tunnel", str(err))
+
+    def on_surfaces(self, msg: SurfaceCommand) -> None:
+        try:
+            self.rig.set_surfaces(msg.eta_te, msg.eta_le)
+        except CommandRejected as err:
+            self._reject("surfaces", str(err))
+
+    def on_reset(self, _req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
+        t = self.rig.time
+        self.rig.reset()
+        # Time keeps running: the rig restarts from rest but stamps stay monotonic.
+        self.origin += t
+        self._next_state = 0.0
+        resp.success, resp.message = True, "rig reset: tunnel off, wing at rest"
+        return resp
+
+    def on_lock(self, req: SetBool.Request, resp: SetBool.Response) -> SetBool.Response:
+        self.rig.set_spring_locked(req.data)
+        resp.success = True
+        resp.message = "spring locked (rigid)" if req.data else "spring released (flexible)"
+        return resp
+
+    def on_parameters(self, params: list[Parameter]) -> SetParametersResult:
+        """Validate and apply run-time parameter changes (each rig parameter's ``apply`` in
+        rig_params); refuse the whole set on any error."""
+        try:
+            for p in params:
+                v = p.value
+                if isinstance(v, float) and not math.isfinite(v):
+                    raise CommandRejected(f"{p.name} = {v} is not finite")
+                spec = rig_params.BY_NAME.get(p.name)
+                if spec is not None and spec.apply is not None:
+                    spec.apply(self.rig, v)
+                elif p.name == "time_scale":
+                    if v < 0.0:
+                        raise CommandRejected("time_scale must be >= 0")
+                    self.time_scale = float(v)
+        except (CommandRejected, ValueError) as err:
+            self._reject("parameters", str(err))
+            return SetParametersResult(successful=False, reason=str(err))
+        return SetParametersResult(successful=True)
+
+    # ------------------------------------------------------------ publishing
+    def publish_chunk(self, duration: float) -> None:
+        """Advance the rig and publish what happened meanwhile."""
+        batch = self.rig.advance(duration)
+        cdr = self._r30a_cdr
+        data = cdr.serialize(
+            self.origin + batch.stamp,
+            batch.output_voltage,
+            batch.excitation_voltage,
+            batch.adc_code,
+            batch.angle,
+            batch.roll_rate,
+            batch.status,
+        )
+        pub = self.pub_r30a.publish
+        size = cdr.size
+        for i in range(0, len(data), size):
+            pub(data[i : i + size])
+        self.published += len(batch)
+        t = self.rig.time
+        if self.pub_clock is not None:
+            self.pub_clock.publish(Clock(clock=to_time(self.origin + t)))
+        if t >= self._next_state:
+            self._next_state = t + self.state_period
+            self.publish_state()
+
+    def publish_state(self) -> None:
+        s = self.rig.state()
+        cfg = self.rig.cfg
+        st = to_time(self.origin + s.time)
+        ts = TunnelState()
+        ts.header.stamp, ts.header.frame_id = st, "tunnel"
+        ts.airspeed, ts.airspeed_setpoint = s.airspeed, s.airspeed_setpoint
+        ts.air_density = cfg.air_density
+        ts.dynamic_pressure = 0.5 * cfg.air_density * s.airspeed**2
+        self.pub_tunnel.publish(ts)
+        w = WingState()
+        w.header.stamp, w.header.frame_id = st, "wing"
+        rep = Rig.rep103_roll
+        w.roll_angle, w.roll_rate, w.roll_acceleration = (
+            rep(s.roll_angle),
+            rep(s.roll_rate),
+            rep(s.roll_acceleration),
+        )
+        w.twist, w.airspeed, w.eta_te, w.eta_le = s.twist, s.airspeed, s.eta_te, s.eta_le
+        w.aero_roll_moment, w.friction_moment = rep(s.aero_roll_moment), rep(s.friction_moment)
+        w.twist_moment, w.spring_locked, w.regime = s.twist_moment, s.spring_locked, s.regime
+        self.pub_wing.publish(w)
+
+    def publish_diagnostics(self, wall_rate: float) -> None:
+        s = self.rig.state()
+        d = DiagnosticStatus(name="rollwing_sim: rig", hardware_id="rollwing_twin")
+        regime = ("stuck", "rolling", "diverged")[s.regime]
+        rejected = sum(self.rejected.values())
+        if s.regime == 2:
+            d.level, d.message = (
+                DiagnosticStatus.ERROR,
+                "torsional divergence: state held, lower the airspeed",
+            )
+        elif rejected:
+            d.level, d.message = (
+                DiagnosticStatus.WARN,
+                f"{rejected} commands rejected; last: {self.last_rejection}",
+            )
+        else:
+            d.level, d.message = DiagnosticStatus.OK, regime
+        lam = self.rig.cfg.lam(s.airspeed) if s.airspeed > 0 else 0.0
+        kv = {
+            "regime": regime,
+            "sim_time": f"{s.time:.3f}",
+            "airspeed": f"{s.airspeed:.3f}",
+            "lambda": f"{lam:.4f}",
+            "lambda_divergence": f"{self.rig.lambda_divergence[0]:.3f}",
+            "r30a_published": str(self.published),
+            "r30a_rate_hz": f"{wall_rate:.1f}",
+            "rejected_tunnel": str(self.rejected["tunnel"]),
+            "rejected_surfaces": str(self.rejected["surfaces"]),
+            "rejected_parameters": str(self.rejected["parameters"]),
+            "time_scale": f"{self.time_scale:g}",
+        }
+        d.values = [KeyValue(key=k, value=v) for k, v in kv.items()]
+        arr = DiagnosticArray(status=[d])
+        arr.header.stamp = to_time(self.origin + s.time)
+        self.pub_diag.publish(arr)
+
+
+def _pace(wall0: float, done: float, rate: float) -> bool:
+    """Sleep until ``done`` units of progress since ``wall0`` match ``rate`` units per wall second;
+    True if more than a second behind (then the caller restarts the count: no catching up)."""
+    delay = wall0 + done / rate - time.monotonic()
+    if delay > 0.0:
+        time.sleep(delay)
+    return delay < -1.0
+
+
+def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
+    """The twin's loop: advance in chunks, publish, serve callbacks, pace (_pace)."""
+    # One sensor period per wake-up in real time (samples leave as they are taken); longer chunks
+    # when faster than real time (fewer wake-ups, same physics).
+    chunk = node.rig.sensor.period
+    wall0 = time.monotonic()
+    sim0 = node.rig.time
+    sent0 = node.published
+    next_diag = wall0
+    next_spin = wall0
+    count0, wall_c = node.published, wall0
+    rate = 0.0
+    while rclpy.ok():
+        scale = node.time_scale
+        node.poll_commands()
+        node.publish_chunk(max(chunk, 0.02) if scale == 0.0 else chunk * min(max(scale, 1.0), 20.0))
+        now = time.monotonic()
+        if now >= next_spin:
+            # Serve one pending service or parameter request. Building the wait set
+            # costs about a millisecond, so this runs once per spin period of wall time.
+            executor.spin_once(timeout_sec=0.0)
+            next_spin = now + (0.005 if scale == 1.0 else 0.02)
+            now = time.monotonic()
+        if now >= next_diag:
+            rate = (node.published - count0) / max(now - wall_c, 1e-9)
+            count0, wall_c = node.published, now
+            node.publish_diagnostics(rate)
+            next_diag = now + node.diag_period
+        # Pace sim time to time_scale; as fast as possible, pace reliable streams to
+        # max_reliable_rate (R30A messages per wall second) so that readers keep up.
+        if scale > 0.0:
+            behind = _pace(wall0, node.rig.time - sim0, scale)
+        else:
+            behind = node.sensor_budget > 0.0 and _pace(
+                wall0, node.published - sent0, node.sensor_budget
+            )
+        if behind or scale != node.time_scale:
+            wall0, sim0, sent0 = time.monotonic(), node.rig.time, node.published
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point."""
+    return run_node(SimNode, "rollwing_sim", argv, (ConfigError, ValueError), loop=run)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,169 @@
+"""The sweep controller: ``python -m rollwing_ros.sweep_node --ros-args -p profile:=r0_flexible``.
+
+Ramps the tunnel up and then down through the profile's speeds (rollwing_ros.sweep.profile), sets
+the surfaces and the spring, judges from the R30A channel when each point is steady (the state
+machine is rollwing_ros.sweep.sequencer; this node carries out its actions), and publishes
+
+    /sweep/status  rollwing_msgs/SweepStatus  (reliable, at every R30A window check)
+    /sweep/result  rollwing_msgs/SweepResult  (reliable, transient local: latched)
+
+Its clock is the R30A stamps, so it runs unchanged in real time and in the twin's sim time. It
+judges from R30A samples spaced at least 1/judge_rate apart in stamp time (default 200 Hz), taken
+raw from the channel by a rollwing_ros.ros.inbox.StampSampler: at the twin's sim-time rates
+(over 10^4 samples per second of wall time) a callback per sample would take a core from the twin.
+"""
+
+from __future__ import annotations
+
+import sys
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.clock import Clock, ClockType
+from rclpy.node import Node
+from rollwing_msgs.msg import (
+    R30AChannel,
+    SurfaceCommand,
+    SweepPoint,
+    SweepResult,
+    SweepStatus,
+    TunnelCommand,
+    TunnelState,
+)
+from std_srvs.srv import SetBool
+
+from rollwing_ros.interfaces.stamps import header_seconds, to_time
+from rollwing_ros.ros import qos
+from rollwing_ros.ros.inbox import StampSampler
+from rollwing_ros.ros.runner import run_node
+from rollwing_ros.sweep.profile import ProfileError, RampProfile, load_profile
+from rollwing_ros.sweep.sequencer import (
+    Action,
+    Finished,
+    LockSpring,
+    SetAirspeed,
+    SetSurfaces,
+    Status,
+    SweepSequencer,
+)
+
+
+class SweepNode(Node):
+    """Runs one ramp profile against the twin (or the tunnel)."""
+
+    def __init__(self) -> None:
+        super().__init__("rollwing_sweep")
+        self.declare_parameter("profile", "r0_flexible")
+        self.declare_parameter("span", 0.1016)  # l, m: for p l / U in the points
+        self.declare_parameter(
+            "judge_rate",
+            200.0,
+            ParameterDescriptor(
+                description="R30A samples judged per second of stamp time, Hz (1 to 100000)",
+                dynamic_typing=True,
+            ),
+        )
+        self.profile: RampProfile = load_profile(self.get_parameter("profile").value)
+        self.span = float(self.get_parameter("span").value)
+        judge_rate = self.get_parameter("judge_rate").value
+        if not (
+            isinstance(judge_rate, int | float)
+            and not isinstance(judge_rate, bool)
+            and 1.0 <= judge_rate <= 1e5
+        ):
+            raise ValueError(
+                f"judge_rate {judge_rate!r}: must be a number of Hz within [1, 100000]"
+            )
+        self.sweep = SweepSequencer(self.profile)
+        self.pub_tunnel = self.create_publisher(TunnelCommand, "tunnel/command", qos.RELIABLE)
+        self.pub_surfaces = self.create_publisher(SurfaceCommand, "surfaces/command", qos.RELIABLE)
+        self.pub_status = self.create_publisher(SweepStatus, "sweep/status", qos.RELIABLE)
+        self.pub_result = self.create_publisher(SweepResult, "sweep/result", qos.LATCHED)
+        self.r30a = StampSampler(self, R30AChannel, "r30a", judge_rate)
+        self.create_timer(0.01, self.take_r30a, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.create_subscription(TunnelState, "tunnel/state", self.on_tunnel, qos.SENSOR)
+        self.lock_client = self.create_client(SetBool, "sim/lock_spring")
+        self.get_logger().info(f"profile '{self.profile.name}': {len(self.sweep.points)} points")
+
+    # -------------------------------------------------------------- inputs
+    def on_tunnel(self, msg: TunnelState) -> None:
+        self.sweep.tunnel_state(msg.airspeed, msg.airspeed_setpoint)
+
+    def take_r30a(self) -> None:
+        for msg in self.r30a.take():
+            self.on_r30a(msg)
+
+    def on_r30a(self, msg: R30AChannel) -> None:
+        listening = self.pub_tunnel.get_subscription_count() > 0 and (
+            self.pub_surfaces.get_subscription_count() > 0 or not self.profile.command_surfaces
+        )
+        for action in self.sweep.sample(header_seconds(msg), msg.roll_rate, listening):
+            self.carry_out(action)
+
+    # -------------------------------------------------------------- outputs
+    def carry_out(self, action: Action) -> None:
+        """One action of the sequencer, as a ROS message or service call."""
+        if isinstance(action, SetAirspeed):
+            self.pub_tunnel.publish(TunnelCommand(airspeed_setpoint=action.airspeed))
+        elif isinstance(action, SetSurfaces):
+            self.pub_surfaces.publish(SurfaceCommand(eta_te=action.eta_te, eta_le=action.eta_le))
+        elif isinstance(action, LockSpring):
+            if self.lock_client.service_is_ready():
+                self.lock_client.call_async(SetBool.Request(data=action.locked))
+            else:
+                self.get_logger().warning(
+                    "no /sim/lock_spring service: set the spring by hand "
+                    f"({'locked' if action.locked else 'free'})"
+                )
+        elif isinstance(action, Status):
+            self.publish_status(action)
+        elif isinstance(action, Finished):
+            self.publish_result(action)
+
+    def publish_result(self, done: Finished) -> None:
+        s = done.summary
+        r = SweepResult()
+        r.header.stamp = to_time(done.time)
+        r.profile, r.eta_te, r.gearing_ratio = (
+            self.profile.name,
+            self.profile.eta_te,
+            self.profile.gearing_ratio,
+        )
+        r.spring_locked = self.profile.spring_locked
+        r.start_speed, r.stop_speed = s.start_speed, s.stop_speed
+        r.friction_band_rising, r.friction_band_falling = list(s.band_rising), list(s.band_falling)
+        r.reversal_speed_rising, r.reversal_speed_falling = s.reversal_rising, s.reversal_falling
+        for p in done.points:
+            sp = SweepPoint(
+                airspeed=p.airspeed,
+                roll_rate=p.roll_rate,
+                roll_rate_std=p.roll_rate_std,
+                roll_helix=p.roll_rate * self.span / p.airspeed if p.airspeed > 0 else 0.0,
+                branch=p.branch,
+                stuck=p.stuck,
+            )
+            sp.stamp = to_time(p.stamp)
+            r.points.append(sp)
+        self.pub_result.publish(r)
+        self.get_logger().info(
+            f"sweep done: start {s.start_speed:.2f} m/s, stop {s.stop_speed:.2f} m/s, reversal "
+            f"{s.reversal_rising:.2f} (rising) / {s.reversal_falling:.2f} (falling) m/s, friction band "
+            f"rising {s.band_rising}, falling {s.band_falling}"
+        )
+
+    def publish_status(self, status: Status) -> None:
+        st = SweepStatus()
+        st.header.stamp = to_time(status.time)
+        st.profile, st.phase = self.profile.name, status.phase
+        st.point_index, st.point_count = status.point_index, status.point_count
+        st.branch, st.airspeed_setpoint = status.branch, status.airspeed_setpoint
+        st.airspeed, st.roll_rate, st.steady = status.airspeed, status.roll_rate, status.steady
+        self.pub_status.publish(st)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point."""
+    return run_node(SweepNode, "rollwing_sweep", argv, (ProfileError, ValueError))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

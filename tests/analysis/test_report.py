@@ -1,0 +1,51 @@
+"""What compare says about a bag (rollwing_ros.analysis): the recorded sweep result reproduced
+from the R30A channel, and damaged or missing bags reported. No ROS graph needed."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from rollwing_ros.analysis.report import analyse, write
+
+REF = Path(__file__).resolve().parents[2] / "bags" / "reference"
+BAGS = sorted(p for p in REF.iterdir() if p.is_dir() and not p.name.startswith("."))
+
+
+@pytest.mark.parametrize("bag", BAGS, ids=lambda b: b.name)
+def test_compare_reproduces_the_recorded_sweep_result(bag: Path, tmp_path: Path) -> None:
+    res = analyse(str(bag), 1.0)
+    assert not res["problems"]
+    rec, ex = res["recorded_result"], res["extracted"]
+    for key in ("start_speed", "stop_speed", "reversal_speed_rising", "reversal_speed_falling"):
+        if rec[key] is None:
+            assert ex[key] is None
+        else:
+            assert ex[key] == pytest.approx(rec[key], abs=0.05), key
+    for key in ("friction_band_rising", "friction_band_falling"):
+        for a, b in zip(ex[key], rec[key], strict=True):
+            assert (a is None and b is None) or a == pytest.approx(b, abs=0.05)
+    write([res], tmp_path)
+    assert (tmp_path / "comparison.png").stat().st_size > 10_000
+    assert "sweep result" in (tmp_path / "comparison.md").read_text()
+
+
+def test_truncated_bag_reports_and_keeps_what_it_could_read(tmp_path: Path) -> None:
+    src = BAGS[1] / f"{BAGS[1].name}_0.mcap"
+    cut = tmp_path / "cut.mcap"
+    data = src.read_bytes()
+    cut.write_bytes(data[: len(data) // 2])
+    res = analyse(str(cut), 1.0)
+    assert res["problems"] and str(cut) in res["problems"][0]
+    assert len(res["points"]) > 10  # the first half of the sweep
+    full = analyse(str(BAGS[1]), 1.0)
+    assert len(res["points"]) < len(full["points"])
+
+
+def test_missing_bag_is_a_clear_error(tmp_path: Path) -> None:
+    res = analyse(str(tmp_path / "nope"), 1.0)
+    assert res["points"] == [] and "no such bag" in res["problems"][0]
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert "no .mcap" in analyse(str(empty), 1.0)["problems"][0]

@@ -1,0 +1,341 @@
+"""Checks of the custom interfaces package rollwing_msgs built by scripts/build_msgs.sh.
+
+- the generated Python message classes import from the venv,
+- field names, order and types and the constants match the specification,
+- every field and constant in the .msg sources is documented,
+- messages round-trip through rclpy serialization,
+- an R30AChannel published by a separate process is received over DDS (marked ``ros``).
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+import os
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pytest
+
+# lark-parser (used by the rosidl parsers) imports the deprecated sre_* modules.
+pytestmark = pytest.mark.filterwarnings("ignore:module 'sre_.*' is deprecated:DeprecationWarning")
+
+REPO = Path(__file__).resolve().parents[2]
+MSG_SRC = REPO / "msgs_spec" / "rollwing_msgs" / "msg"
+
+# Field name -> rosidl Python type string, in declaration order.
+HEADER = {"header": "std_msgs/Header"}
+EXPECTED_FIELDS: dict[str, dict[str, str]] = {
+    "R30AChannel": {
+        **HEADER,
+        "output_voltage": "double",
+        "excitation_voltage": "double",
+        "adc_code": "int32",
+        "angle": "double",
+        "roll_rate": "double",
+        "status": "uint8",
+    },
+    "TunnelCommand": {**HEADER, "airspeed_setpoint": "double"},
+    "TunnelState": {
+        **HEADER,
+        "airspeed": "double",
+        "airspeed_setpoint": "double",
+        "dynamic_pressure": "double",
+        "air_density": "double",
+    },
+    "SurfaceCommand": {**HEADER, "eta_te": "double", "eta_le": "double"},
+    "WingState": {
+        **HEADER,
+        "roll_angle": "double",
+        "roll_rate": "double",
+        "roll_acceleration": "double",
+        "twist": "double",
+        "airspeed": "double",
+        "eta_te": "double",
+        "eta_le": "double",
+        "aero_roll_moment": "double",
+        "friction_moment": "double",
+        "twist_moment": "double",
+        "spring_locked": "boolean",
+        "regime": "uint8",
+    },
+    "SweepPoint": {
+        "airspeed": "double",
+        "roll_rate": "double",
+        "roll_rate_std": "double",
+        "roll_helix": "double",
+        "branch": "uint8",
+        "stuck": "boolean",
+        "stamp": "builtin_interfaces/Time",
+    },
+    "SweepStatus": {
+        **HEADER,
+        "profile": "string",
+        "phase": "string",
+        "point_index": "uint32",
+        "point_count": "uint32",
+        "branch": "uint8",
+        "airspeed_setpoint": "double",
+        "airspeed": "double",
+        "roll_rate": "double",
+        "steady": "boolean",
+    },
+    "SweepResult": {
+        **HEADER,
+        "profile": "string",
+        "eta_te": "double",
+        "gearing_ratio": "double",
+        "spring_locked": "boolean",
+        "start_speed": "double",
+        "stop_speed": "double",
+        "friction_band_rising": "double[2]",
+        "friction_band_falling": "double[2]",
+        "reversal_speed_rising": "double",
+        "reversal_speed_falling": "double",
+        "points": "sequence<rollwing_msgs/SweepPoint>",
+    },
+}
+
+# Constant name -> (.msg type, value); messages not listed have no constants.
+EXPECTED_CONSTANTS: dict[str, dict[str, tuple[str, int]]] = {
+    "R30AChannel": {
+        "STATUS_OK": ("uint8", 0),
+        "STATUS_OUT_OF_LINEAR_RANGE": ("uint8", 1),
+        "STATUS_SATURATED": ("uint8", 2),
+    },
+    "WingState": {
+        "REGIME_STUCK": ("uint8", 0),
+        "REGIME_ROLLING": ("uint8", 1),
+        "REGIME_DIVERGED": ("uint8", 2),
+    },
+    "SweepPoint": {"BRANCH_RISING": ("uint8", 0), "BRANCH_FALLING": ("uint8", 1)},
+}
+
+
+def _msg_class(name: str) -> type:
+    return getattr(importlib.import_module("rollwing_msgs.msg"), name)
+
+
+def _constants(cls: type) -> dict[str, object]:
+    # The generated metaclass lists the constants in __prepare__.
+    return dict(type(cls).__prepare__(cls.__name__, ()))
+
+
+def test_messages_import() -> None:
+    module = importlib.import_module("rollwing_msgs.msg")
+    for name in EXPECTED_FIELDS:
+        cls = getattr(module, name)
+        cls()
+        # Loads the generated C extension and type support libraries.
+        type(cls).__import_type_support__()
+        assert type(cls)._TYPE_SUPPORT is not None, name
+
+
+def test_msg_files_installed_in_venv_share() -> None:
+    share = Path(sys.prefix) / "share" / "rollwing_msgs"
+    assert (share / "package.xml").is_file()
+    for name in EXPECTED_FIELDS:
+        assert (share / "msg" / f"{name}.msg").is_file(), name
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED_FIELDS))
+def test_fields_and_types(name: str) -> None:
+    cls = _msg_class(name)
+    fields = cls.get_fields_and_field_types()
+    assert list(fields.items()) == list(EXPECTED_FIELDS[name].items())
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED_FIELDS))
+def test_constants(name: str) -> None:
+    cls = _msg_class(name)
+    expected = EXPECTED_CONSTANTS.get(name, {})
+    assert _constants(cls) == {k: v for k, (_, v) in expected.items()}
+    for const, (_, value) in expected.items():
+        assert getattr(cls, const) == value
+        assert getattr(cls(), const) == value
+
+    # Constant types as declared in the .msg source.
+    from rosidl_adapter.parser import parse_message_string
+
+    spec = parse_message_string("rollwing_msgs", name, (MSG_SRC / f"{name}.msg").read_text())
+    assert {c.name: (str(c.type), c.value) for c in spec.constants} == expected
+
+
+@pytest.mark.parametrize("name", sorted(EXPECTED_FIELDS))
+def test_every_field_and_constant_is_documented(name: str) -> None:
+    lines = (MSG_SRC / f"{name}.msg").read_text().splitlines()
+    declarations = 0
+    for i, line in enumerate(lines):
+        stripped = line.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        declarations += 1
+        before = lines[i - 1].strip() if i > 0 else ""
+        trailing = "#" in stripped
+        assert before.startswith("#") or trailing, f"{name}.msg:{i + 1} undocumented: {stripped}"
+    assert declarations == len(EXPECTED_FIELDS[name]) + len(EXPECTED_CONSTANTS.get(name, {}))
+
+
+def test_header_is_first_field_of_stamped_messages() -> None:
+    for name, fields in EXPECTED_FIELDS.items():
+        if "header" in fields:
+            assert next(iter(_msg_class(name).get_fields_and_field_types())) == "header"
+
+
+def test_serialization_round_trip() -> None:
+    from rclpy.serialization import deserialize_message, serialize_message
+
+    R30AChannel = _msg_class("R30AChannel")
+    SweepPoint = _msg_class("SweepPoint")
+    SweepResult = _msg_class("SweepResult")
+
+    ch = R30AChannel(
+        output_voltage=1.25,
+        excitation_voltage=4.5,
+        adc_code=-12345,
+        angle=0.3,
+        roll_rate=-2.5,
+        status=R30AChannel.STATUS_OUT_OF_LINEAR_RANGE,
+    )
+    ch.header.stamp.sec = 12
+    ch.header.stamp.nanosec = 345_678_901
+    ch.header.frame_id = "r30a"
+    back = deserialize_message(serialize_message(ch), R30AChannel)
+    assert back == ch
+    assert back.adc_code == -12345 and back.header.frame_id == "r30a"
+
+    points = [
+        SweepPoint(
+            airspeed=10.0 + k,
+            roll_rate=0.5 * k,
+            roll_rate_std=0.01,
+            roll_helix=0.02 * k,
+            branch=SweepPoint.BRANCH_FALLING if k % 2 else SweepPoint.BRANCH_RISING,
+            stuck=k == 0,
+        )
+        for k in range(3)
+    ]
+    points[2].stamp.sec = 99
+    res = SweepResult(
+        profile="coarse",
+        eta_te=math.radians(10.0),
+        gearing_ratio=-0.5,
+        spring_locked=True,
+        start_speed=14.0,
+        stop_speed=math.nan,
+        friction_band_rising=[12.0, 14.0],
+        friction_band_falling=[9.0, 11.5],
+        reversal_speed_rising=math.nan,
+        reversal_speed_falling=20.0,
+        points=points,
+    )
+    back = deserialize_message(serialize_message(res), SweepResult)
+    assert back.profile == "coarse" and back.spring_locked is True
+    assert back.eta_te == pytest.approx(math.radians(10.0))
+    assert math.isnan(back.stop_speed) and math.isnan(back.reversal_speed_rising)
+    assert list(back.friction_band_rising) == [12.0, 14.0]
+    assert list(back.friction_band_falling) == [9.0, 11.5]
+    assert back.points == points
+    assert back.points[2].stamp.sec == 99
+
+
+_PUBLISHER = textwrap.dedent(
+    """
+    import sys, time
+    import rclpy
+    from rollwing_msgs.msg import R30AChannel
+
+    topic, deadline = sys.argv[1], time.monotonic() + float(sys.argv[2])
+    rclpy.init()
+    node = rclpy.create_node("r30a_test_publisher")
+    pub = node.create_publisher(R30AChannel, topic, 10)
+    print("publisher ready", flush=True)
+    k = 0
+    try:
+        while time.monotonic() < deadline and rclpy.ok():
+            msg = R30AChannel(output_voltage=1.25, excitation_voltage=4.5, adc_code=-4321,
+                              angle=0.1, roll_rate=-0.2, status=R30AChannel.STATUS_OK)
+            msg.header.frame_id = "r30a"
+            msg.header.stamp.sec = k
+            pub.publish(msg)
+            k += 1
+            time.sleep(0.02)
+    except Exception:
+        # SIGTERM from the test shuts the context down under our feet.
+        if rclpy.ok():
+            raise
+    """
+)
+
+
+def _test_domain_id() -> int:
+    # Valid ROS domain ids on Linux are 0..101; keep away from the default 0.
+    return 1 + (os.getpid() + 37) % 101
+
+
+@pytest.mark.ros
+def test_r30a_channel_over_dds_between_processes(monkeypatch: pytest.MonkeyPatch) -> None:
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+
+    R30AChannel = _msg_class("R30AChannel")
+    domain = _test_domain_id()
+    topic = f"/rollwing_test/r30a_{os.getpid()}"
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+
+    env = dict(os.environ)
+    # Let the child's ros_wheels_bootstrapper compute its own library path.
+    env.pop("_ROS_WHEELS_BOOTSTRAP_COMPLETE", None)
+    t_start = time.monotonic()
+    proc = subprocess.Popen(
+        [sys.executable, "-c", _PUBLISHER, topic, "20"],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    context = rclpy.Context()
+    received: list[object] = []
+    try:
+        t0 = time.monotonic()
+        rclpy.init(context=context, domain_id=domain)
+        node = rclpy.create_node("r30a_test_subscriber", context=context)
+        t_node = time.monotonic() - t0
+        node.create_subscription(
+            R30AChannel,
+            topic,
+            received.append,
+            QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
+        )
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        deadline = time.monotonic() + 12.0
+        while not received and time.monotonic() < deadline and proc.poll() is None:
+            executor.spin_once(timeout_sec=0.05)
+        t_first = time.monotonic() - t_start
+        executor.shutdown()
+        node.destroy_node()
+    finally:
+        if context.ok():
+            rclpy.shutdown(context=context)
+        proc.terminate()
+        try:
+            _, err = proc.communicate(timeout=5)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            _, err = proc.communicate()
+
+    assert received, f"no R30AChannel received (publisher rc={proc.returncode}):\n{err}"
+    msg = received[0]
+    assert isinstance(msg, R30AChannel)
+    assert msg.header.frame_id == "r30a"
+    assert (msg.adc_code, msg.output_voltage, msg.status) == (-4321, 1.25, R30AChannel.STATUS_OK)
+    print(
+        f"\nrclpy init+node {t_node:.3f} s; first message {t_first:.3f} s after "
+        f"spawning the publisher (domain {domain})"
+    )

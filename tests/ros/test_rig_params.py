@@ -1,0 +1,65 @@
+"""The sim node's parameter table: declared, described, applied at start and at run time from one
+table of specs (rollwing_ros.ros.rig_params). No ROS graph needed."""
+
+from __future__ import annotations
+
+import pytest
+
+from rollwing_ros.aeroelastic.config import load_config
+from rollwing_ros.rig.rig import CommandRejected, Rig
+from rollwing_ros.rig.twin_config import twin_from_dict
+from rollwing_ros.ros import rig_params
+
+
+@pytest.fixture(scope="module")
+def base():
+    cfg = load_config("experimental_rig")
+    return cfg, twin_from_dict(cfg.extra.get("twin"))
+
+
+def test_every_name_is_unique_and_described() -> None:
+    names = [s.name for s in rig_params.SPECS] + [p.name for p in rig_params.NODE_PARAMS]
+    assert len(names) == len(set(names))
+    assert all(s.description for s in rig_params.SPECS)
+    assert set(rig_params.BY_NAME) == {s.name for s in rig_params.SPECS}
+
+
+def test_defaults_applied_give_back_the_configuration(base) -> None:
+    cfg, twin = base
+    assert rig_params.apply(cfg, twin, rig_params.defaults(cfg, twin)) == (cfg, twin)
+
+
+def test_a_value_lands_in_its_field(base) -> None:
+    cfg, twin = base
+    cfg2, twin2 = rig_params.apply(
+        cfg, twin, {"tunnel.max_speed": 30.0, "lattice.km": 20, "friction.sliding_moment": -1.0}
+    )
+    assert twin2.tunnel.max_speed == 30.0 and cfg2.lattice.km == 20
+    assert twin2.friction.sliding_moment is None  # -1 stands for "calibrate"
+
+
+def test_runtime_parameters_reach_the_running_rig(base) -> None:
+    cfg, twin = base
+    rig = Rig(cfg, twin)
+    runtime = {s.name for s in rig_params.SPECS if s.runtime}
+    assert runtime == {
+        "spring_locked",
+        "roll_inertia",
+        "friction.breakaway_moment",
+        "friction.sliding_moment",
+        "tunnel.time_constant",
+        "tunnel.max_rate",
+        "tunnel.max_speed",
+        "max_deflection",
+    }
+    by = rig_params.BY_NAME
+    by["tunnel.max_speed"].apply(rig, 30.0)
+    assert rig.twin.tunnel.max_speed == 30.0
+    by["max_deflection"].apply(rig, 0.2)
+    assert rig.twin.max_deflection == 0.2
+    by["friction.breakaway_moment"].apply(rig, 0.5)
+    assert rig.friction.breakaway == 0.5
+    by["spring_locked"].apply(rig, True)
+    assert rig.state().spring_locked
+    with pytest.raises(CommandRejected):
+        rig.set_airspeed(31.0)  # beyond the lowered top speed

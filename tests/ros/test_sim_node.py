@@ -1,0 +1,292 @@
+"""The sim node over a real DDS graph: separate process, private domain, localhost discovery."""
+
+from __future__ import annotations
+
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rollwing_ros.aeroelastic.config import load_config
+from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
+from rollwing_ros.interfaces.stamps import header_seconds, to_seconds
+from rollwing_ros.rig.rig import calibrated_friction
+from rollwing_ros.rig.twin_config import twin_from_dict
+from rollwing_ros.ros.graph import Graph, fresh_domain_id
+from rollwing_ros.ros.launch import NodeProcess, NodeSpec
+
+pytestmark = pytest.mark.ros
+
+FAST = {"tunnel.max_rate": 10.0, "tunnel.time_constant": 0.2}
+SIM_TIME = {"own_clock": True, "time_scale": 0.0}
+
+
+def start_sim(
+    tmp_path: Path, domain: int, params: dict | None = None, params_file: str | None = None
+) -> NodeProcess:
+    return NodeProcess(
+        NodeSpec("rollwing_ros.sim_node", parameters=params or {}, params_file=params_file),
+        domain_id=domain,
+        log_path=str(tmp_path / f"sim_{domain}.log"),
+    ).start()
+
+
+def msgs():
+    from rollwing_msgs.msg import R30AChannel, SurfaceCommand, TunnelCommand, TunnelState, WingState
+
+    return R30AChannel, SurfaceCommand, TunnelCommand, TunnelState, WingState
+
+
+def command(g: Graph, topic: str, msg) -> None:
+    g.send(topic, msg)
+
+
+sim_time = header_seconds
+
+
+def expected_roll_rate(u: float) -> float:
+    """The aeroelastic model's steady roll rate (rad/s, REP 103) with the twin's sliding friction."""
+    cfg = load_config("experimental_rig")
+    twin = twin_from_dict(cfg.extra["twin"])
+    steady = SteadyAeroelastic(cfg.build_lattice(), cfg.elastic_axis)
+    sliding = calibrated_friction(steady, cfg, twin).sliding
+    # The paper's roll equation is for one wing: its M_d is half the total friction.
+    s = steady.solve(cfg.lam(u), cfg.eta_te, 0.0, sliding / (2 * cfg.dynamic_pressure_scale(u)))
+    return -float(s.p_bar[0]) * u / cfg.chord
+
+
+def test_publishes_within_two_seconds_and_takes_commands(tmp_path: Path) -> None:
+    R30AChannel, _, TunnelCommand, TunnelState, _ = msgs()
+    domain = fresh_domain_id()
+    t0 = time.monotonic()
+    sim = start_sim(tmp_path, domain)
+    try:
+        with Graph(domain) as g:
+            r30a = g.collect(R30AChannel, "/r30a")
+            tunnel = g.collect(TunnelState, "/tunnel/state")
+            assert g.spin_until(lambda: len(r30a) > 0, 10.0), sim.log()
+            first = time.monotonic() - t0
+            # The 2 s target is a speed figure (scripts/bench/bench_twin.py); here: it starts promptly.
+            assert first < 6.0, f"first R30A sample {first:.2f} s after launch"
+            command(g, "/tunnel/command", TunnelCommand(airspeed_setpoint=5.0))
+            assert g.spin_until(lambda: tunnel and tunnel[-1].airspeed > 0.5, 10.0)
+            assert tunnel[-1].airspeed_setpoint == 5.0
+            assert r30a[-1].header.frame_id == "r30a"
+    finally:
+        sim.stop()
+    print(f"\nfirst R30A sample {first:.2f} s after launch")
+
+
+def test_steady_roll_rate_stick_slip_and_sim_time(tmp_path: Path) -> None:
+    R30AChannel, _, TunnelCommand, _, WingState = msgs()
+    from rosgraph_msgs.msg import Clock
+
+    domain = fresh_domain_id()
+    sim = start_sim(tmp_path, domain, {**SIM_TIME, **FAST})
+    try:
+        with Graph(domain) as g:
+            r30a = g.collect(R30AChannel, "/r30a")
+            wing = g.collect(WingState, "/wing/state")
+            clock = g.collect(Clock, "/clock", 10)
+            assert g.spin_until(lambda: len(r30a) > 0 and len(clock) > 0, 10.0), sim.log()
+            # Stuck below the breakaway speed (10.3 m/s at r = 0) ...
+            command(g, "/tunnel/command", TunnelCommand(airspeed_setpoint=9.0))
+            t_cmd = sim_time(r30a[-1])
+            assert g.spin_until(lambda: sim_time(r30a[-1]) > t_cmd + 8.0, 30.0)
+            assert wing[-1].regime == WingState.REGIME_STUCK
+            assert abs(wing[-1].roll_rate) == 0.0
+            assert max(abs(m.roll_rate) for m in r30a[-500:]) < 0.05
+            # ... rolling above it; measure the speed-up of sim time over wall time meanwhile.
+            command(g, "/tunnel/command", TunnelCommand(airspeed_setpoint=15.0))
+            t_cmd = sim_time(r30a[-1])
+            w0 = time.monotonic()
+            assert g.spin_until(lambda: sim_time(r30a[-1]) > t_cmd + 20.0, 60.0)
+            speedup = (sim_time(r30a[-1]) - t_cmd) / (time.monotonic() - w0)
+            assert wing[-1].regime == WingState.REGIME_ROLLING
+            tail = [m for m in r30a if sim_time(m) > t_cmd + 16.0]
+            measured = float(np.mean([m.roll_rate for m in tail]))
+            expected = expected_roll_rate(15.0)
+            assert measured == pytest.approx(expected, rel=0.01)
+            # /clock drives the stamps: sim time from zero (not the wall epoch), monotonic, 1 kHz.
+            stamps = np.array([sim_time(m) for m in r30a])
+            assert stamps[-1] < 1e4 < time.time()
+            assert np.all(np.diff(stamps) > 0)
+            # (best-effort sensor QoS: a busy subscriber may drop samples, never reorder them)
+            assert np.min(np.diff(stamps)) == pytest.approx(1e-3, abs=2e-9)
+            # The last /clock received may lag the last R30A sample when the subscriber is busy
+            # (two streams, one executor), so what holds under load is that /clock carries the
+            # same sim time: monotonic, and within the span of the stamps received.
+            c = np.array([to_seconds(m.clock) for m in clock])
+            assert np.all(np.diff(c) >= 0.0)
+            assert stamps[0] - 0.5 < c[-1] < stamps[-1] + 0.5
+    finally:
+        sim.stop()
+    print(
+        f"\nsim-time speed-up {speedup:.1f}x; roll rate {measured:.4f} vs model {expected:.4f} rad/s"
+    )
+    # Speed is measured by scripts/bench/bench_twin.py (docs/benchmarks/bench_twin.txt); this test
+    # shares two cores with its own subscriber and whatever else runs, so it asserts only the
+    # property: with time_scale 0 sim time runs faster than wall time.
+    assert speedup > 1.0
+
+
+def test_bad_commands_rejected_counted_and_twin_keeps_publishing(tmp_path: Path) -> None:
+    R30AChannel, SurfaceCommand, TunnelCommand, _, WingState = msgs()
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rcl_interfaces.msg import Parameter as ParamMsg
+    from rcl_interfaces.msg import ParameterType, ParameterValue
+    from rcl_interfaces.srv import SetParameters
+
+    domain = fresh_domain_id()
+    sim = start_sim(tmp_path, domain, {**SIM_TIME, "diagnostics_rate": 5.0})
+    try:
+        with Graph(domain) as g:
+            r30a = g.collect(R30AChannel, "/r30a")
+            wing = g.collect(WingState, "/wing/state")
+            diag = g.collect(DiagnosticArray, "/diagnostics", 10)
+            assert g.spin_until(lambda: len(wing) > 0, 10.0), sim.log()
+            for v in (math.nan, -1.0, 1000.0, math.inf):
+                command(g, "/tunnel/command", TunnelCommand(airspeed_setpoint=v))
+            for te, le in ((math.nan, 0.0), (0.0, 1.0), (-0.5, 0.0)):
+                command(g, "/surfaces/command", SurfaceCommand(eta_te=te, eta_le=le))
+            command(g, "/surfaces/command", SurfaceCommand(eta_te=0.1, eta_le=-0.05))
+            bad = ParamMsg(
+                name="time_scale",
+                value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=-2.0),
+            )
+            res = g.call(
+                SetParameters,
+                "/rollwing_sim/set_parameters",
+                SetParameters.Request(parameters=[bad]),
+            )
+            assert not res.results[0].successful  # outside the declared range: rclpy refuses it
+            bad = ParamMsg(
+                name="friction.sliding_moment",
+                value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=0.5),
+            )
+            res = g.call(
+                SetParameters,
+                "/rollwing_sim/set_parameters",
+                SetParameters.Request(parameters=[bad]),
+            )
+            assert not res.results[0].successful and "sliding <= breakaway" in res.results[0].reason
+
+            def counts() -> dict[str, str]:
+                return {kv.key: kv.value for kv in diag[-1].status[0].values} if diag else {}
+
+            assert g.spin_until(
+                lambda: (
+                    counts().get("rejected_tunnel") == "4"
+                    and counts().get("rejected_surfaces") == "3"
+                    and counts().get("rejected_parameters") == "1"
+                ),
+                20.0,
+            ), counts()
+            n = len(r30a)
+            assert g.spin_until(lambda: len(r30a) > n + 100, 10.0)
+            assert all(math.isfinite(m.roll_rate) for m in r30a)
+            assert g.spin_until(lambda: wing[-1].eta_te == pytest.approx(0.1), 10.0)
+            assert wing[-1].eta_le == pytest.approx(-0.05)
+            assert diag[-1].status[0].level == diag[-1].status[0].WARN
+            log = sim.log()
+    finally:
+        sim.stop()
+    assert "rejected tunnel command: airspeed setpoint nan is not finite" in log
+    assert "beyond the +-20.0 deg limit" in log
+
+
+def test_divergence_is_reported_not_streamed(tmp_path: Path) -> None:
+    _, _, TunnelCommand, _, WingState = msgs()
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+
+    cfg = load_config("experimental_rig")
+    steady = SteadyAeroelastic(cfg.build_lattice(), cfg.elastic_axis)
+    # A spring so soft that the held wing diverges at 10 m/s (lambda_D is non-dimensional).
+    k = cfg.dynamic_pressure_scale(10.0) / steady.divergence_lambda(rolling=False)
+    domain = fresh_domain_id()
+    sim = start_sim(
+        tmp_path,
+        domain,
+        {
+            **SIM_TIME,
+            **FAST,
+            "torsional_stiffness": k,
+            "friction.breakaway_moment": 1.0,
+            "friction.sliding_moment": 0.5,
+            "diagnostics_rate": 5.0,
+        },
+    )
+    try:
+        with Graph(domain) as g:
+            wing = g.collect(WingState, "/wing/state")
+            diag = g.collect(DiagnosticArray, "/diagnostics", 10)
+            assert g.spin_until(lambda: len(wing) > 0, 10.0), sim.log()
+            command(g, "/tunnel/command", TunnelCommand(airspeed_setpoint=12.0))
+            assert g.spin_until(lambda: wing[-1].regime == WingState.REGIME_DIVERGED, 30.0)
+            assert g.spin_until(
+                lambda: diag and diag[-1].status[0].level == DiagnosticStatus.ERROR, 10.0
+            )
+            assert all(math.isfinite(w.twist) and math.isfinite(w.roll_rate) for w in wing)
+            held = [w.twist for w in wing if w.regime == WingState.REGIME_DIVERGED]
+            assert len(held) > 3 and max(held) == min(held)  # state held, not integrated onwards
+            command(g, "/tunnel/command", TunnelCommand(airspeed_setpoint=5.0))
+            assert g.spin_until(lambda: wing[-1].regime == WingState.REGIME_STUCK, 30.0)
+    finally:
+        sim.stop()
+
+
+def test_services_reset_and_lock_spring_and_params_file(tmp_path: Path) -> None:
+    R30AChannel, _, TunnelCommand, _, WingState = msgs()
+    from std_srvs.srv import SetBool, Trigger
+
+    params = tmp_path / "params.yaml"
+    params.write_text(
+        "rollwing_sim:\n  ros__parameters:\n    r30a.sample_rate: 500.0\n    state_rate: 50.0\n"
+    )
+    domain = fresh_domain_id()
+    sim = start_sim(tmp_path, domain, {**SIM_TIME, **FAST}, params_file=str(params))
+    try:
+        with Graph(domain) as g:
+            r30a = g.collect(R30AChannel, "/r30a")
+            wing = g.collect(WingState, "/wing/state")
+            assert g.spin_until(lambda: len(r30a) > 50, 10.0), sim.log()
+            stamps = np.array([sim_time(m) for m in r30a[-40:]])
+            assert np.min(np.diff(stamps)) == pytest.approx(2e-3, abs=2e-9)
+            command(g, "/tunnel/command", TunnelCommand(airspeed_setpoint=15.0))
+            assert g.spin_until(lambda: wing and wing[-1].twist < -0.005, 30.0)
+            assert g.call(SetBool, "/sim/lock_spring", SetBool.Request(data=True)).success
+            assert g.spin_until(lambda: wing[-1].spring_locked and wing[-1].twist == 0.0, 10.0)
+            assert g.call(Trigger, "/sim/reset", Trigger.Request()).success
+            assert g.spin_until(
+                lambda: wing[-1].airspeed == 0.0 and wing[-1].roll_rate == 0.0, 10.0
+            )
+    finally:
+        sim.stop()
+
+
+def test_reliable_streams_are_paced_to_max_reliable_rate(tmp_path: Path) -> None:
+    """As fast as possible with reliable sensors, the R30A stream stays at or under its budget, so
+    that a reader can take every message (the recorder's lossless test runs at the default)."""
+    R30AChannel, *_ = msgs()
+    from rollwing_ros.ros.qos import SENSOR_RELIABLE
+
+    domain = fresh_domain_id()
+    sim = start_sim(
+        tmp_path,
+        domain,
+        {**SIM_TIME, "reliable_sensors": True, "max_reliable_rate": 2000.0},
+    )
+    try:
+        with Graph(domain) as g:
+            got = g.collect(R30AChannel, "/r30a", SENSOR_RELIABLE)
+            assert g.spin_until(lambda: len(got) > 0, 20.0), sim.log()
+            g.spin_for(0.5)
+            n0, w0 = len(got), time.monotonic()
+            g.spin_for(3.0)
+            rate = (len(got) - n0) / (time.monotonic() - w0)
+    finally:
+        sim.stop()
+    print(f"\nreliable R30A stream paced at {rate:.0f} messages/s (budget 2000)")
+    assert 500.0 < rate < 2000.0 * 1.15

@@ -1,0 +1,110 @@
+"""The sweep's state machine against a simple rig written here (no ROS, no physics)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rollwing_ros.sweep.profile import SettleRule, load_profile
+from rollwing_ros.sweep.sequencer import (
+    Finished,
+    LockSpring,
+    SetAirspeed,
+    SetSurfaces,
+    Status,
+    SweepSequencer,
+    is_steady,
+)
+from rollwing_ros.sweep.summary import FALLING, RISING
+
+PROFILE = "up: [4, 8, 12]\ndown: [10, 6]\nsettle: {window: 1.0, dwell: 0.5, max_wait: 10.0}\n"
+
+
+def roll_rate(u: float) -> float:
+    """A wing stuck below 7 m/s and rolling at 0.1 U above it (rad/s)."""
+    return 0.0 if u < 7.0 else 0.1 * u
+
+
+def run(tmp_path: Path, take_setpoints: bool = True, dt: float = 0.01, t_end: float = 200.0):
+    p = tmp_path / "p.yaml"
+    p.write_text(PROFILE)
+    seq = SweepSequencer(load_profile(p))
+    actions: list[object] = []
+    held = 0.0  # the setpoint the tunnel holds; its airspeed follows at once
+    for k in range(int(t_end / dt)):
+        t = k * dt
+        seq.tunnel_state(held, held)
+        out = seq.sample(t, roll_rate(held), rig_listening=k >= 10)
+        for a in out:
+            if isinstance(a, SetAirspeed) and take_setpoints:
+                held = a.airspeed
+        actions += out
+        if seq.done:
+            break
+    return seq, actions
+
+
+def test_waits_for_the_rig_then_sets_surfaces_spring_and_the_first_speed(tmp_path: Path) -> None:
+    _, actions = run(tmp_path)
+    first = actions[:4]
+    assert isinstance(first[0], SetSurfaces) and first[0].eta_te == pytest.approx(math.radians(5))
+    assert first[1] == LockSpring(False)
+    assert first[2] == SetAirspeed(4.0)
+    assert isinstance(first[3], Status) and first[3].time == pytest.approx(0.1)
+
+
+def test_one_steady_point_per_speed_rising_then_falling(tmp_path: Path) -> None:
+    seq, actions = run(tmp_path)
+    assert [p.airspeed for p in seq.results] == [4.0, 8.0, 12.0, 10.0, 6.0]
+    assert [p.branch for p in seq.results] == [RISING] * 3 + [FALLING] * 2
+    assert [p.stuck for p in seq.results] == [True, False, False, False, True]
+    assert [p.roll_rate for p in seq.results] == pytest.approx([0.0, 0.8, 1.2, 1.0, 0.0])
+    assert all(p.steady for p in seq.results)
+    (done,) = [a for a in actions if isinstance(a, Finished)]
+    assert done.summary.start_speed == 8.0 and done.summary.stop_speed == 6.0
+    # the end: tunnel off, the result, a last status that says done
+    assert actions[-3:] == [SetAirspeed(0.0), done, seq.status(done.time, True)]
+    assert actions[-1].phase == "done"
+
+
+def test_a_setpoint_not_taken_is_sent_again(tmp_path: Path) -> None:
+    seq, actions = run(tmp_path, take_setpoints=False, t_end=3.0)
+    sent = [a for a in actions if isinstance(a, SetAirspeed)]
+    # every RESEND_AFTER of stamp time, each with the surfaces again
+    assert len(sent) >= 5 and {a.airspeed for a in sent} == {4.0}
+    assert sum(isinstance(a, SetSurfaces) for a in actions) == len(sent)
+    assert seq.results == []
+
+
+def test_a_point_that_never_settles_is_taken_after_max_wait_and_flagged(tmp_path: Path) -> None:
+    p = tmp_path / "p.yaml"
+    p.write_text(PROFILE)
+    prof = load_profile(p)
+    seq = SweepSequencer(replace(prof, settle=replace(prof.settle, max_wait=3.0)))
+    rng = np.random.default_rng(1)
+    t = 0.0
+    while len(seq.results) < 1:
+        u = seq.points[max(seq.index, 0)][1]
+        seq.tunnel_state(u, u)
+        seq.sample(t, float(rng.normal(0.0, 1.0)), rig_listening=True)
+        t += 0.01
+    assert not seq.results[0].steady and t == pytest.approx(3.0 + 0.01, abs=0.2)
+
+
+@pytest.mark.parametrize(
+    "rates,steady",
+    [
+        ([1.0] * 10, True),
+        ([1.0 + 0.1 * (-1) ** k for k in range(10)], False),  # scatter 0.1 > 0.02
+        ([1.0 + 0.001 * k for k in range(10)], False),  # drifting 0.1/s: 0.5 over the horizon
+        ([1.0] * 3, False),  # too few samples
+    ],
+)
+def test_steadiness_is_scatter_and_trend_within_tolerance(rates: list[float], steady: bool) -> None:
+    rule = SettleRule()
+    times = [0.01 * k for k in range(len(rates))]
+    assert is_steady(times, rates, rule.tolerance, rule.horizon) is steady
