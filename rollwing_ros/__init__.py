@@ -16,7 +16,8 @@ those above it):
 - ``validation/``: the paper's cases and the reproduction report.
 
 The commands: sim_node, sweep_node, gearing_node (nodes); recorder, replay (bags over ROS);
-experiment (the main job); compare (analysis of bags); reproduce (the paper from the physics core).
+experiment (the main job); compare (analysis of bags); reproduce (the paper from the physics core);
+command (manual commands to the tunnel).
 """
 
 __version__ = "0.1.0"

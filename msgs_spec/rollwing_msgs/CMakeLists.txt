@@ -44,6 +44,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SweepStatus.msg"
   "msg/SweepResult.msg"
   "msg/GearingSchedule.msg"
+  "msg/SafetyStatus.msg"
+  "srv/ClaimControl.srv"
   DEPENDENCIES std_msgs builtin_interfaces
 )
 

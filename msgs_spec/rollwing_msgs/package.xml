@@ -6,7 +6,7 @@
   <description>
     Interfaces of the rollwing_ros digital twin of the wind-tunnel rolling-wing model:
     emulated R30A roll-angle transducer channel, tunnel and control-surface commands,
-    wing truth state and airspeed-sweep status/results.
+    wing truth state, airspeed-sweep status/results, the safety status and the claim service.
   </description>
   <maintainer email="rollwing@example.com">rollwing_ros maintainers</maintainer>
   <license>Apache-2.0</license>

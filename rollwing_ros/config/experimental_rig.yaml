@@ -33,7 +33,18 @@ twin:
   torsion_inertia: 0.0        # kg m^2 (0: quasi-static torsion as in the paper)
   torsion_damping: 0.0        # N m s/rad
   tunnel: {time_constant: 1.5, max_rate: 1.0, max_speed: {value: 40.0, unit: m/s}}
-  max_deflection: {value: 20.0, unit: deg}
+  max_deflection: {value: 20.0, unit: deg}     # hard limit: run time may only lower it
+  # The interlock chain (rollwing_ros.rig.safety). The top speed above and max_deflection are
+  # its hard limits. Trip limits: well above what the paper's sweeps to 32 m/s reach (the reference
+  # bags: |p| up to 26.4 rad/s at r = -1, |twist| up to 0.12 rad), below divergence.
+  safety:
+    command_timeout: {value: 2.0, unit: s}        # lease of a command (sim time); 0: no watchdog
+    wall_grace: {value: 1.0, unit: s}             # a lease also needs this much wall time
+    estop_deceleration: {value: 3.0, unit: m/s^2} # fan run-down on an emergency stop
+    trip_roll_rate: {value: 60.0, unit: rad/s}
+    trip_twist: {value: 20.0, unit: deg}
+    overspeed_margin: {value: 1.0, unit: m/s}
+    reset_speed: {value: 0.5, unit: m/s}          # reset an emergency stop only below this
   r30a:
     sample_rate: 1000.0       # Hz
     excitation_voltage: 3.0   # V rms

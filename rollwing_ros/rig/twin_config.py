@@ -30,6 +30,46 @@ class FrictionSpec:
 
 
 @dataclass(frozen=True)
+class SafetyConfig:
+    """The interlock's settings (``twin.safety``; SI), used by rollwing_ros.rig.safety.
+
+    Attributes:
+        command_timeout: s of sim time a command holds without a fresh one (0: no watchdog).
+        wall_grace: s of wall time a lease also needs to lapse (see the module docstring).
+        estop_deceleration: m/s^2, the fan's run-down rate limit on an emergency stop.
+        trip_roll_rate: rad/s.
+        trip_twist: rad.
+        overspeed_margin: m/s above the hard top speed before the over-speed trip.
+        reset_speed: m/s; an emergency stop can be reset only below this airspeed.
+    """
+
+    command_timeout: float = 2.0
+    wall_grace: float = 1.0
+    estop_deceleration: float = 3.0
+    trip_roll_rate: float = 60.0
+    trip_twist: float = 0.35
+    overspeed_margin: float = 1.0
+    reset_speed: float = 0.5
+
+    def __post_init__(self) -> None:
+        for name in (
+            "command_timeout",
+            "wall_grace",
+            "estop_deceleration",
+            "trip_roll_rate",
+            "trip_twist",
+            "overspeed_margin",
+            "reset_speed",
+        ):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v >= 0.0):
+                raise ValueError(f"safety.{name} must be finite and >= 0 (got {v})")
+        for name in ("estop_deceleration", "trip_roll_rate", "trip_twist"):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f"safety.{name} must be positive")
+
+
+@dataclass(frozen=True)
 class TwinConfig:
     """Everything of the twin that the paper's model does not have (SI)."""
 
@@ -44,6 +84,7 @@ class TwinConfig:
     max_deflection: float = math.radians(20.0)
     min_aero_speed: float = 0.5
     r30a: R30AModel = field(default_factory=R30AModel)
+    safety: SafetyConfig = field(default_factory=SafetyConfig)
 
     def __post_init__(self) -> None:
         if self.aero_model not in ("full", "rom"):
@@ -66,7 +107,11 @@ def twin_from_dict(raw: dict[str, Any] | None) -> TwinConfig:
         fr = raw.get("friction", {})
         tun = raw.get("tunnel", {})
         sen = raw.get("r30a", {})
+        saf = raw.get("safety", {})
         default_sensor = R30AModel()
+        unknown = set(sen) - set(R30AModel.__dataclass_fields__)
+        if unknown:
+            raise ConfigError(f"twin.r30a: unknown keys {sorted(unknown)}")
         return TwinConfig(
             aero_model=str(raw.get("aero_model", "full")),
             rom_modes=int(raw.get("rom_modes", 64)),
@@ -98,8 +143,26 @@ def twin_from_dict(raw: dict[str, Any] | None) -> TwinConfig:
             ),
             max_deflection=to_si(raw.get("max_deflection", 20.0), ("deg", "rad")),
             r30a=R30AModel(**{k: type(getattr(default_sensor, k))(v) for k, v in sen.items()}),
+            safety=_safety(saf),
         )
     except ConfigError:
         raise
     except (KeyError, TypeError, ValueError) as err:
         raise ConfigError(f"twin: {type(err).__name__}: {err}") from err
+
+
+def _safety(raw: dict[str, Any]) -> SafetyConfig:
+    """The ``twin.safety`` mapping (units stated; absent keys take the defaults)."""
+    units = {
+        "command_timeout": ("s",),
+        "wall_grace": ("s",),
+        "estop_deceleration": ("m/s^2",),
+        "trip_roll_rate": ("rad/s",),
+        "trip_twist": ("rad", "deg"),
+        "overspeed_margin": ("m/s",),
+        "reset_speed": ("m/s",),
+    }
+    unknown = set(raw) - set(units)
+    if unknown:
+        raise ConfigError(f"twin.safety: unknown keys {sorted(unknown)}")
+    return SafetyConfig(**{k: to_si(v, units[k]) for k, v in raw.items()})

@@ -23,6 +23,7 @@ from rollwing_ros.ros import qos
 from rollwing_ros.ros.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.launch import NodeProcess, NodeSpec
 from rollwing_ros.ros.recorder import recorded_count
+from rollwing_ros.ros.supervision import supervised_env
 from rollwing_ros.sweep.profile import load_profile
 
 #: The twin as a recorded tunnel test runs it: owning the clock (sim time), starting in real time,
@@ -67,16 +68,19 @@ def run(
     sim = NodeProcess(
         twin({"r30a.sample_rate": r30a_rate, **(sim_params or {})}),
         domain_id=domain,
+        env=supervised_env(),
         log_path=str(logs / "sim.log"),
     )
     rec = NodeProcess(
         recorder(bag_dir),
         domain_id=domain,
+        env=supervised_env(),
         log_path=str(logs / "recorder.log"),
     )
     sweep = NodeProcess(
         NodeSpec("rollwing_ros.sweep_node", parameters={"profile": profile}),
         domain_id=domain,
+        env=supervised_env(),
         log_path=str(logs / "sweep.log"),
     )
     procs = {"sim node": sim, "recorder": rec, "sweep controller": sweep}
@@ -84,6 +88,7 @@ def run(
         procs["gearing node"] = NodeProcess(
             NodeSpec("rollwing_ros.gearing_node", parameters=gearing),
             domain_id=domain,
+            env=supervised_env(),
             log_path=str(logs / "gearing.log"),
         )
 

@@ -1,7 +1,8 @@
 """Adaptive gearing of the control surfaces: ``python -m rollwing_ros.gearing_node
 [--ros-args -p mode:=max_roll -p eta_te_max:=0.0873 ...]``.
 
-Subscribes /tunnel/state (the measured airspeed), publishes /surfaces/command from the schedule
+Claims the surfaces at the twin (/tunnel/claim), subscribes /tunnel/state (the measured airspeed),
+publishes /surfaces/command (each renewing the command's lease) from the schedule
 of rollwing_ros.aeroelastic.gearing through rollwing_ros.control.gearing_controller (hysteresis on
 switching, rate limits, safe hold on a NaN or stale airspeed), and /gearing/schedule latched.
 """
@@ -11,11 +12,13 @@ from __future__ import annotations
 import math
 import sys
 import time
+from typing import Any
 
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from rollwing_msgs.msg import GearingSchedule, SurfaceCommand, TunnelState
+from rollwing_msgs.srv import ClaimControl
 
 from rollwing_ros.aeroelastic import gearing
 from rollwing_ros.aeroelastic.config import ConfigError, load_config
@@ -79,6 +82,9 @@ class GearingNode(Node):
         self.pub_schedule = self.create_publisher(GearingSchedule, "gearing/schedule", qos.LATCHED)
         self.create_subscription(TunnelState, "tunnel/state", self.on_tunnel, qos.SENSOR)
         self.create_timer(0.25, self.check_stale)
+        self.claim_client = self.create_client(ClaimControl, "tunnel/claim")
+        self.claimed = False
+        self.sequence = 0
         self.wall_last = time.monotonic()
         self.holding = False
         self.publish_schedule(sens, settings, cfg.chord)
@@ -127,11 +133,28 @@ class GearingNode(Node):
         if self.holding:
             self.get_logger().info("airspeed valid again: gearing resumed")
         self.holding = False
-        c = SurfaceCommand(eta_te=cmd[0], eta_le=cmd[1])
+        self.sequence += 1
+        c = SurfaceCommand(
+            eta_te=cmd[0], eta_le=cmd[1], controller=self.get_name(), sequence=self.sequence
+        )
         c.header.stamp = msg.header.stamp
         self.pub.publish(c)
 
+    def claim_surfaces(self) -> None:
+        """Claim the surfaces once the twin's claim service is there (each command renews it)."""
+        if self.claimed or not self.claim_client.service_is_ready():
+            return
+        self.claimed = True
+        req = ClaimControl.Request(controller=self.get_name(), surfaces=True, lease=5.0)
+        self.claim_client.call_async(req).add_done_callback(self._claimed)
+
+    def _claimed(self, future: Any) -> None:
+        resp = future.result()
+        if resp is not None and not resp.success:
+            self.get_logger().error(f"claim of the surfaces refused: {resp.message}")
+
     def check_stale(self) -> None:
+        self.claim_surfaces()
         gap = time.monotonic() - self.wall_last
         if gap > self.ctl.cfg.stale_timeout and not self.holding:
             self.holding = True

@@ -18,6 +18,11 @@ from rollwing_ros.interfaces.qos import Offered, profile_dict
 SENSOR = qos_profile_sensor_data
 #: Commands and status: every message matters.
 RELIABLE = QoSProfile(depth=10, reliability=QoSReliabilityPolicy.RELIABLE)
+#: What a command subscriber queues: reliable and deep enough to hold a burst of ten thousand
+#: commands between two polls (the twin polls after every chunk), so that none is overwritten
+#: uncounted. Publishers keep RELIABLE; a sample their history overwrites before it is delivered
+#: shows as a gap in the sender's sequence numbers.
+COMMAND_QUEUE = QoSProfile(depth=10000, reliability=QoSReliabilityPolicy.RELIABLE)
 #: Results and configuration: late joiners get the last one.
 LATCHED = QoSProfile(
     depth=1,

@@ -32,6 +32,8 @@ from rollwing_ros.interfaces.qos import offered
 from rollwing_ros.interfaces.types import message_class
 from rollwing_ros.ros.inbox import take_all
 from rollwing_ros.ros.qos import matching_qos, offered_profiles
+from rollwing_ros.ros.security import check_security
+from rollwing_ros.ros.supervision import ParentWatch
 
 EXCLUDED = {"/parameter_events", "/rosout"}
 
@@ -135,6 +137,12 @@ def recorded_count(msg: DiagnosticArray, topic: str) -> int | None:
     return None
 
 
+#: When its supervisor is gone the recorder goes on until the topics fall quiet for LINGER_QUIET s
+#: (the twin running its tunnel down, rollwing_ros.ros.sim_node) or LINGER s have passed.
+LINGER = 1.6
+LINGER_QUIET = 0.25
+
+
 def record(
     output: str,
     topics: list[str] | None = None,
@@ -151,6 +159,9 @@ def record(
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
+    refused = check_security("rollwing_recorder")
+    if refused is not None:
+        return refused
     rclpy.init(args=["recorder", *(ros_args or [])], signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("rollwing_recorder")
     try:
@@ -162,14 +173,25 @@ def record(
     pub_status = node.create_publisher(DiagnosticArray, "diagnostics", 10)
     t_end = time.monotonic() + duration if duration > 0 else float("inf")
     next_discover = next_flush = next_status = 0.0
+    parent = ParentWatch()
+    linger_end = last_message = 0.0
     try:
         while not stop["flag"] and time.monotonic() < t_end:
             now = time.monotonic()
             if now >= next_discover:
                 rec.discover()
                 next_discover = now + 0.2
-            if rec.drain() == 0:
+            got = rec.drain()
+            if got:
+                last_message = now
+            else:
                 time.sleep(0.0005)
+            if not linger_end and parent.gone():
+                # The experiment is gone: record the twin's run-down, then finalise the bag.
+                node.get_logger().warning(f"the supervising process (pid {parent.pid}) is gone")
+                linger_end, last_message = now + LINGER, now
+            if linger_end and (now > linger_end or now - last_message > LINGER_QUIET):
+                break
             if now >= next_flush:
                 writer.flush()
                 next_flush = now + 0.5

@@ -24,6 +24,7 @@ from rollwing_ros.interfaces.qos import offered, parse_profiles
 from rollwing_ros.interfaces.stamps import ns_to_time
 from rollwing_ros.interfaces.types import message_class
 from rollwing_ros.ros.qos import matching_qos
+from rollwing_ros.ros.security import check_security
 
 
 def restored_qos(metadata: dict[str, str]) -> QoSProfile:
@@ -50,6 +51,9 @@ def play(
     except BagError as err:
         print(f"replay: {err}", file=sys.stderr)
         return 2
+    refused = check_security("replay")
+    if refused is not None:
+        return refused
     stop = {"flag": False}
     signal.signal(signal.SIGINT, lambda *_: stop.update(flag=True))
     signal.signal(signal.SIGTERM, lambda *_: stop.update(flag=True))

@@ -13,11 +13,13 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 from rollwing_ros.aeroelastic.config import RigConfig
-from rollwing_ros.rig.rig import Rig
+from rollwing_ros.rig.rig import CommandRejected
+from rollwing_ros.rig.safety import Interlock
 from rollwing_ros.rig.twin_config import TwinConfig
 
-#: How a run-time change of a parameter reaches the running rig.
-Apply = Callable[[Rig, Any], None]
+#: How a run-time change of a parameter reaches the running rig, through its interlock (which
+#: validates it and raises CommandRejected with the reason).
+Apply = Callable[[Interlock, Any], None]
 
 
 @dataclass(frozen=True)
@@ -84,8 +86,27 @@ def _from_nullable(putter: Callable[..., Any]) -> Callable[..., Any]:
 
 
 def _tunnel(field: str) -> Apply:
-    """A tunnel parameter: the running rig gets a new tunnel model with that field changed."""
-    return lambda rig, v: rig.set_tunnel(replace(rig.twin.tunnel, **{field: float(v)}))
+    """A tunnel parameter at run time: the top speed may only be lowered (the interlock's hard
+    limit); the lag and the rate limit change the tunnel's dynamics."""
+    if field == "max_speed":
+        return lambda lock, v: lock.set_max_speed(float(v))
+    return lambda lock, v: lock.set_tunnel_dynamics(field, float(v))
+
+
+def _not_derived(name: str, value: float) -> float:
+    """-1 (derive or calibrate) is for start-up only: at run time a value must be given."""
+    if value < 0.0:
+        raise CommandRejected(
+            f"{name} = {value}: -1 (derive/calibrate) applies at start-up only; give a value"
+        )
+    return value
+
+
+def _safety(field: str) -> tuple[Callable[..., Any], Callable[..., tuple[RigConfig, TwinConfig]]]:
+    """A field of the twin's safety settings (read-only at run time)."""
+    return (lambda c, t: getattr(t.safety, field)), (
+        lambda c, t, v: (c, replace(t, safety=replace(t.safety, **{field: v})))
+    )
 
 
 _fb = _sub("friction", "breakaway_moment")
@@ -114,7 +135,7 @@ SPECS: tuple[ParamSpec, ...] = (
         None,
         None,
         *_cfg("spring_locked"),
-        apply=lambda rig, v: rig.set_spring_locked(bool(v)),
+        apply=lambda lock, v: lock.rig.set_spring_locked(bool(v)),
     ),
     ParamSpec(
         "eta_te",
@@ -157,7 +178,7 @@ SPECS: tuple[ParamSpec, ...] = (
         1.0,
         _nullable(_ri[0]),
         _from_nullable(_ri[1]),
-        apply=lambda rig, v: rig.set_roll_inertia(v) if v >= 0.0 else None,
+        apply=lambda lock, v: lock.rig.set_roll_inertia(_not_derived("roll_inertia", v)),
     ),
     ParamSpec(
         "friction.breakaway_moment",
@@ -166,8 +187,8 @@ SPECS: tuple[ParamSpec, ...] = (
         1.0,
         _nullable(_fb[0]),
         _from_nullable(_fb[1]),
-        apply=lambda rig, v: rig.set_friction(
-            v if v >= 0.0 else rig.friction.breakaway, rig.friction.sliding
+        apply=lambda lock, v: lock.rig.set_friction(
+            _not_derived("friction.breakaway_moment", v), lock.rig.friction.sliding
         ),
     ),
     ParamSpec(
@@ -177,8 +198,8 @@ SPECS: tuple[ParamSpec, ...] = (
         1.0,
         _nullable(_fs[0]),
         _from_nullable(_fs[1]),
-        apply=lambda rig, v: rig.set_friction(
-            rig.friction.breakaway, v if v >= 0.0 else rig.friction.sliding
+        apply=lambda lock, v: lock.rig.set_friction(
+            lock.rig.friction.breakaway, _not_derived("friction.sliding_moment", v)
         ),
     ),
     ParamSpec(
@@ -235,7 +256,7 @@ SPECS: tuple[ParamSpec, ...] = (
         1e-3,
         0.785,
         *_twin("max_deflection"),
-        apply=lambda rig, v: rig.set_max_deflection(v),
+        apply=lambda lock, v: lock.set_max_deflection(v),
     ),
     ParamSpec(
         "r30a.sample_rate",
@@ -288,6 +309,42 @@ SPECS: tuple[ParamSpec, ...] = (
         0.01,
         1000.0,
         *_sub("r30a", "rate_bandwidth"),
+    ),
+    ParamSpec(
+        "safety.command_timeout",
+        "command lease, s of sim time: no fresh command within it runs the tunnel down and the "
+        "surfaces to neutral (0: watchdog off)",
+        0.0,
+        3600.0,
+        *_safety("command_timeout"),
+    ),
+    ParamSpec(
+        "safety.wall_grace",
+        "s of wall time a lapsed lease also needs (faster than real time)",
+        0.0,
+        60.0,
+        *_safety("wall_grace"),
+    ),
+    ParamSpec(
+        "safety.estop_deceleration",
+        "fan run-down rate limit on an emergency stop, m/s^2",
+        1e-3,
+        100.0,
+        *_safety("estop_deceleration"),
+    ),
+    ParamSpec(
+        "safety.trip_roll_rate",
+        "|roll rate| that trips the emergency stop, rad/s",
+        1e-3,
+        1e4,
+        *_safety("trip_roll_rate"),
+    ),
+    ParamSpec(
+        "safety.trip_twist",
+        "|twist| that trips the emergency stop, rad",
+        1e-4,
+        1.5,
+        *_safety("trip_twist"),
     ),
 )
 

@@ -11,6 +11,9 @@ from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
+from rollwing_ros.ros.security import check_security
+from rollwing_ros.ros.supervision import ParentWatch
+
 N = TypeVar("N", bound=Node)
 
 
@@ -23,9 +26,15 @@ def run_node(
 ) -> int:
     """Build the node with ``make`` and spin it (or run ``loop``) until SIGINT/SIGTERM.
 
-    A configuration error (one of ``errors``) is printed with the node's name and exits 2.
-    SIGINT/SIGTERM stop cleanly, including when they shut the context down under a publish.
+    A configuration error (one of ``errors``, from building the node or from its loop) is printed
+    with the node's name and exits 2. SIGINT/SIGTERM stop cleanly, including when they shut the
+    context down under a publish. A node started by the experiment stops when the experiment is
+    gone (rollwing_ros.ros.supervision); asking for SROS2, which the wheels cannot give, is said in
+    one line (rollwing_ros.ros.security).
     """
+    refused = check_security(name)
+    if refused is not None:
+        return refused
     rclpy.init(args=argv if argv is not None else sys.argv)
     try:
         node = make()
@@ -35,13 +44,20 @@ def run_node(
         return 2
     executor = SingleThreadedExecutor()
     executor.add_node(node)
+    parent = ParentWatch()
+    if parent.supervised and loop is None:
+        node.create_timer(0.1, lambda: _stop_if_orphaned(node, parent))
+    code = 0
     try:
         if loop is None:
             executor.spin()
         else:
             loop(node, executor)
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except (KeyboardInterrupt, ExternalShutdownException, _Orphaned):
         pass
+    except errors as err:
+        print(f"{name}: {err}", file=sys.stderr)
+        code = 2
     except RCLError:
         if node.context.ok():
             raise
@@ -49,4 +65,14 @@ def run_node(
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return code
+
+
+class _Orphaned(Exception):
+    """The supervising process is gone."""
+
+
+def _stop_if_orphaned(node: Node, parent: ParentWatch) -> None:
+    if parent.gone():
+        node.get_logger().warning(f"the supervising process (pid {parent.pid}) is gone: stopping")
+        raise _Orphaned

@@ -1,21 +1,29 @@
 """The twin on ROS 2: ``python -m rollwing_ros.sim_node [--ros-args -p name:=value --params-file F]``.
 
-Subscribes  /tunnel/command   rollwing_msgs/TunnelCommand   (reliable)
-            /surfaces/command rollwing_msgs/SurfaceCommand  (reliable)
+Subscribes  /tunnel/command   rollwing_msgs/TunnelCommand   (reliable, a queue of 10,000)
+            /surfaces/command rollwing_msgs/SurfaceCommand  (reliable, a queue of 10,000)
 Publishes   /r30a             rollwing_msgs/R30AChannel     (sensor data QoS, at the R30A rate)
             /tunnel/state     rollwing_msgs/TunnelState     (sensor data QoS, state_rate)
             /wing/state       rollwing_msgs/WingState       (sensor data QoS, state_rate; the truth)
             /diagnostics      diagnostic_msgs/DiagnosticArray
             /clock            rosgraph_msgs/Clock           (when own_clock is true)
+            /safety/status    rollwing_msgs/SafetyStatus    (latched)
 Services    /sim/reset        std_srvs/Trigger
             /sim/lock_spring  std_srvs/SetBool              (true: rigid, false: flexible)
+            /tunnel/estop, /tunnel/reset, /tunnel/claim     (rollwing_ros.ros.safety_services)
 
-A thin adapter: the rig (rollwing_ros.rig) does all the physics; the node converts messages and
-parameters, owns time and QoS, and rejects bad commands with a logged reason.
+A thin adapter: the rig (rollwing_ros.rig) does all the physics and its interlock
+(rollwing_ros.rig.safety) all the safety logic; the node converts messages and parameters, owns
+time and QoS, and rejects bad commands with a logged reason. Every command that reaches it is
+applied, or rejected and counted; a gap in a controller's sequence numbers is counted as dropped.
+An unknown parameter at start-up is an error that names the nearest valid one. Started by the
+experiment (rollwing_ros.ros.supervision), it runs the tunnel down and exits when the experiment
+dies. A second twin on a domain that has one refuses to run.
 """
 
 from __future__ import annotations
 
+import difflib
 import math
 import sys
 import time
@@ -39,11 +47,19 @@ from std_srvs.srv import SetBool, Trigger
 from rollwing_ros.aeroelastic.config import ConfigError, load_config
 from rollwing_ros.interfaces.stamps import to_time
 from rollwing_ros.rig.rig import CommandRejected, Rig
+from rollwing_ros.rig.safety import STATE_ESTOP, STATE_NAMES, STATE_WATCHDOG, Interlock
 from rollwing_ros.rig.twin_config import twin_from_dict
 from rollwing_ros.ros import qos, rig_params
 from rollwing_ros.ros.cdr_batch import R30ACdr
 from rollwing_ros.ros.inbox import Inbox
 from rollwing_ros.ros.runner import run_node
+from rollwing_ros.ros.safety_services import DuplicateTwin, SafetyServices
+from rollwing_ros.ros.supervision import ParentWatch
+
+#: How long (wall s) a new twin looks for an older one on its domain before it takes commands,
+#: and how long at most while it sees another status publisher whose status has not arrived.
+DUPLICATE_CHECK = 1.5
+DUPLICATE_WAIT = 6.0
 
 
 def _descriptor(
@@ -85,16 +101,22 @@ class SimNode(Node):
                 _descriptor(spec.description, spec.lo, spec.hi, not spec.runtime, default),
             )
             values[name] = self.get_parameter(name).value
+        self._refuse_unknown_parameters()
         cfg, twin = rig_params.apply(cfg, twin, values)
         self.rig = Rig(cfg, twin, seed=int(node_values["seed"]))
+        self.interlock = Interlock(self.rig, twin.safety)
         self.own_clock = bool(node_values["own_clock"])
         self.time_scale = float(node_values["time_scale"])
         self.state_period = 1.0 / float(node_values["state_rate"])
         self.diag_period = 1.0 / float(node_values["diagnostics_rate"])
         self.rejected: dict[str, int] = {"tunnel": 0, "surfaces": 0, "parameters": 0}
-        self.last_rejection = ""
         self.published = 0
         self.origin = 0.0 if self.own_clock else time.time()
+        self.safety = SafetyServices(self, self.interlock, lambda: self.origin + self.rig.time)
+        self.parent = ParentWatch()
+        self.started = time.monotonic()
+        self.checked_duplicates = False
+        self._next_duplicate_check = 0.0
 
         # Reliable sensor streams are paced to what a reader (the recorder) can take.
         self.sensor_budget = (
@@ -109,8 +131,8 @@ class SimNode(Node):
         # Commands are polled by the loop after every chunk (poll_commands), not served by the
         # executor, so that they take effect within one chunk of sim time at any time scale.
         self.commands = (
-            (Inbox(self, TunnelCommand, "tunnel/command", qos.RELIABLE), self.on_tunnel),
-            (Inbox(self, SurfaceCommand, "surfaces/command", qos.RELIABLE), self.on_surfaces),
+            (Inbox(self, TunnelCommand, "tunnel/command", qos.COMMAND_QUEUE), self.on_tunnel),
+            (Inbox(self, SurfaceCommand, "surfaces/command", qos.COMMAND_QUEUE), self.on_surfaces),
         )
         self.create_service(Trigger, "sim/reset", self.on_reset)
         self.create_service(SetBool, "sim/lock_spring", self.on_lock)
@@ -125,29 +147,71 @@ class SimNode(Node):
             f"{'own clock' if self.own_clock else 'wall clock'}, time scale {self.time_scale:g}"
         )
 
+    def _refuse_unknown_parameters(self) -> None:
+        """An override (-p, a params file) that names no parameter is an error, not ignored."""
+        known = [name for name in self._parameters if not name.startswith("qos_overrides.")]
+        for name in self._parameter_overrides:
+            if name not in self._parameters:
+                near = difflib.get_close_matches(name, known, n=1)
+                hint = f"; did you mean '{near[0]}'?" if near else ""
+                raise ValueError(f"unknown parameter '{name}'{hint}")
+
     # ------------------------------------------------------------ commands
     def _reject(self, kind: str, reason: str) -> None:
         self.rejected[kind] += 1
-        self.last_rejection = f"{kind}: {reason}"
-        self.get_logger().warning(f"rejected {kind} command: {reason}")
+        self.safety.rejected(kind, reason)
 
     def poll_commands(self) -> None:
-        """Apply every tunnel and surface command that has arrived, in order."""
+        """Apply every tunnel and surface command that has arrived, in order (none until the
+        twin knows it is the only one on its domain)."""
+        if not self.checked_duplicates:
+            return
         for inbox, handle in self.commands:
             for msg in inbox.take():
                 handle(msg)
 
     def on_tunnel(self, msg: TunnelCommand) -> None:
         try:
-            self.rig.set_airspeed(msg.airspeed_setpoint)
+            self.interlock.command_tunnel(msg.airspeed_setpoint, msg.controller, msg.sequence)
         except CommandRejected as err:
             self._reject("tunnel", str(err))
 
     def on_surfaces(self, msg: SurfaceCommand) -> None:
         try:
-            self.rig.set_surfaces(msg.eta_te, msg.eta_le)
+            self.interlock.command_surfaces(msg.eta_te, msg.eta_le, msg.controller, msg.sequence)
         except CommandRejected as err:
             self._reject("surfaces", str(err))
+
+    def check_duplicates(self) -> None:
+        """A twin that finds an older twin's safety status on its domain refuses to go on. It
+        takes commands only after DUPLICATE_CHECK s alone (longer while another status
+        publisher is seen whose status has not arrived, up to DUPLICATE_WAIT s), and keeps
+        looking afterwards: discovery on a loaded machine can take longer."""
+        now = time.monotonic()
+        if now < self._next_duplicate_check:
+            return
+        self._next_duplicate_check = now + 0.1
+        older = self.safety.older_twin()
+        if older is not None:
+            raise DuplicateTwin(
+                f"another twin (pid {older.pid}, started "
+                f"{(self.safety.started_ns - older.started_ns) / 1e9:.1f} s earlier) already "
+                f"serves the tunnel on ROS_DOMAIN_ID {self.context.get_domain_id()}: refusing to "
+                "run a second one (choose another domain)"
+            )
+        if not self.checked_duplicates:
+            alone = self.count_publishers("safety/status") <= 1
+            waited = now - self.started
+            if waited >= DUPLICATE_CHECK and (alone or waited >= DUPLICATE_WAIT):
+                self.checked_duplicates = True
+
+    def set_parameters_atomically(self, parameter_list: list[Parameter]) -> SetParametersResult:
+        """Count the refusals rclpy makes itself (ranges, read-only) as our callback's are."""
+        before = self.rejected["parameters"]
+        result = super().set_parameters_atomically(parameter_list)
+        if not result.successful and self.rejected["parameters"] == before:
+            self._reject("parameters", result.reason)
+        return result
 
     def on_reset(self, _req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
         t = self.rig.time
@@ -174,7 +238,7 @@ class SimNode(Node):
                     raise CommandRejected(f"{p.name} = {v} is not finite")
                 spec = rig_params.BY_NAME.get(p.name)
                 if spec is not None and spec.apply is not None:
-                    spec.apply(self.rig, v)
+                    spec.apply(self.interlock, v)
                 elif p.name == "time_scale":
                     if v < 0.0:
                         raise CommandRejected("time_scale must be >= 0")
@@ -186,8 +250,8 @@ class SimNode(Node):
 
     # ------------------------------------------------------------ publishing
     def publish_chunk(self, duration: float) -> None:
-        """Advance the rig and publish what happened meanwhile."""
-        batch = self.rig.advance(duration)
+        """Advance the rig (through its interlock) and publish what happened meanwhile."""
+        batch = self.interlock.advance(duration)
         cdr = self._r30a_cdr
         data = cdr.serialize(
             self.origin + batch.stamp,
@@ -209,6 +273,7 @@ class SimNode(Node):
         if t >= self._next_state:
             self._next_state = t + self.state_period
             self.publish_state()
+        self.safety.after_step()
 
     def publish_state(self) -> None:
         s = self.rig.state()
@@ -238,15 +303,20 @@ class SimNode(Node):
         d = DiagnosticStatus(name="rollwing_sim: rig", hardware_id="rollwing_twin")
         regime = ("stuck", "rolling", "diverged")[s.regime]
         rejected = sum(self.rejected.values())
-        if s.regime == 2:
+        lock = self.interlock
+        if lock.state == STATE_ESTOP:
+            d.level, d.message = DiagnosticStatus.ERROR, f"EMERGENCY STOP: {lock.reason}"
+        elif s.regime == 2:
             d.level, d.message = (
                 DiagnosticStatus.ERROR,
                 "torsional divergence: state held, lower the airspeed",
             )
+        elif lock.state == STATE_WATCHDOG:
+            d.level, d.message = DiagnosticStatus.WARN, f"watchdog: {lock.reason}"
         elif rejected:
             d.level, d.message = (
                 DiagnosticStatus.WARN,
-                f"{rejected} commands rejected; last: {self.last_rejection}",
+                f"{rejected} commands rejected; last: {self.safety.last_rejection}",
             )
         else:
             d.level, d.message = DiagnosticStatus.OK, regime
@@ -263,6 +333,16 @@ class SimNode(Node):
             "rejected_surfaces": str(self.rejected["surfaces"]),
             "rejected_parameters": str(self.rejected["parameters"]),
             "time_scale": f"{self.time_scale:g}",
+            "safety": STATE_NAMES[lock.state],
+            "safety_reason": lock.reason,
+            "tunnel_owner": lock.owner("tunnel"),
+            "surfaces_owner": lock.owner("surfaces"),
+            "commands_applied": str(lock.accounts.applied),
+            "commands_rejected": str(lock.accounts.rejected),
+            "commands_dropped": str(lock.accounts.dropped),
+            "watchdog_events": str(lock.accounts.watchdog_events),
+            "emergency_stops": str(lock.accounts.emergency_stops),
+            "trips": str(lock.accounts.trips),
         }
         d.values = [KeyValue(key=k, value=v) for k, v in kv.items()]
         arr = DiagnosticArray(status=[d])
@@ -292,6 +372,10 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
     count0, wall_c = node.published, wall0
     rate = 0.0
     while rclpy.ok():
+        node.check_duplicates()
+        if node.parent.gone():
+            run_down_and_exit(node)
+            return
         scale = node.time_scale
         node.poll_commands()
         node.publish_chunk(max(chunk, 0.02) if scale == 0.0 else chunk * min(max(scale, 1.0), 20.0))
@@ -319,9 +403,28 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
             wall0, sim0, sent0 = time.monotonic(), node.rig.time, node.published
 
 
+#: Wall seconds the twin gives itself to run the tunnel down once its supervisor is gone.
+RUN_DOWN_WALL = 1.2
+
+
+def run_down_and_exit(node: SimNode) -> None:
+    """The supervising process is gone: emergency stop, then run the rig as fast as it goes
+    (publishing) until the air has stopped or RUN_DOWN_WALL s have passed."""
+    node.interlock.emergency_stop(f"the supervising process (pid {node.parent.pid}) is gone")
+    t_end = time.monotonic() + RUN_DOWN_WALL
+    while time.monotonic() < t_end and node.rig.state().airspeed > 0.004:
+        node.publish_chunk(0.05)
+    node.publish_state()
+    node.get_logger().error(
+        f"supervisor gone: tunnel at {node.rig.state().airspeed:.2f} m/s; the twin stops"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point."""
-    return run_node(SimNode, "rollwing_sim", argv, (ConfigError, ValueError), loop=run)
+    return run_node(
+        SimNode, "rollwing_sim", argv, (ConfigError, ValueError, DuplicateTwin), loop=run
+    )
 
 
 if __name__ == "__main__":

@@ -16,6 +16,8 @@ raw from the channel by a rollwing_ros.ros.inbox.StampSampler: at the twin's sim
 from __future__ import annotations
 
 import sys
+import time
+from typing import Any
 
 from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
@@ -29,6 +31,7 @@ from rollwing_msgs.msg import (
     TunnelCommand,
     TunnelState,
 )
+from rollwing_msgs.srv import ClaimControl
 from std_srvs.srv import SetBool
 
 from rollwing_ros.interfaces.stamps import header_seconds, to_time
@@ -38,6 +41,7 @@ from rollwing_ros.ros.runner import run_node
 from rollwing_ros.sweep.profile import ProfileError, RampProfile, load_profile
 from rollwing_ros.sweep.sequencer import (
     Action,
+    Claim,
     Finished,
     LockSpring,
     SetAirspeed,
@@ -45,6 +49,11 @@ from rollwing_ros.sweep.sequencer import (
     Status,
     SweepSequencer,
 )
+
+#: How long (wall s) to wait for the rig's claim and spring services once its topics matched.
+SERVICE_WAIT = 10.0
+#: Lease of the sweep's claim, s of the twin's time: renewed by every command (KEEPALIVE 0.5 s).
+CLAIM_LEASE = 5.0
 
 
 class SweepNode(Node):
@@ -82,30 +91,64 @@ class SweepNode(Node):
         self.create_timer(0.01, self.take_r30a, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.create_subscription(TunnelState, "tunnel/state", self.on_tunnel, qos.SENSOR)
         self.lock_client = self.create_client(SetBool, "sim/lock_spring")
+        self.claim_client = self.create_client(ClaimControl, "tunnel/claim")
+        self.sequence = 0
+        self.t_matched: float | None = None
         self.get_logger().info(f"profile '{self.profile.name}': {len(self.sweep.points)} points")
 
     # -------------------------------------------------------------- inputs
     def on_tunnel(self, msg: TunnelState) -> None:
-        self.sweep.tunnel_state(msg.airspeed, msg.airspeed_setpoint)
+        self.sweep.tunnel_state(msg.airspeed)
 
     def take_r30a(self) -> None:
         for msg in self.r30a.take():
             self.on_r30a(msg)
 
     def on_r30a(self, msg: R30AChannel) -> None:
-        listening = self.pub_tunnel.get_subscription_count() > 0 and (
-            self.pub_surfaces.get_subscription_count() > 0 or not self.profile.command_surfaces
-        )
+        # (the graph queries of rig_ready cost tens of microseconds: only until the sweep starts)
+        listening = self.sweep.started or self.rig_ready()
         for action in self.sweep.sample(header_seconds(msg), msg.roll_rate, listening):
             self.carry_out(action)
+
+    def rig_ready(self) -> bool:
+        """The rig takes commands (they are volatile), and its claim and spring services are
+        there; a rig without those services (a real tunnel, say) is taken SERVICE_WAIT s after
+        its command topics matched."""
+        matched = self.pub_tunnel.get_subscription_count() > 0 and (
+            self.pub_surfaces.get_subscription_count() > 0 or not self.profile.command_surfaces
+        )
+        if not matched:
+            return False
+        now = time.monotonic()
+        if self.t_matched is None:
+            self.t_matched = now
+        services = self.claim_client.service_is_ready() and self.lock_client.service_is_ready()
+        return services or now - self.t_matched > SERVICE_WAIT
 
     # -------------------------------------------------------------- outputs
     def carry_out(self, action: Action) -> None:
         """One action of the sequencer, as a ROS message or service call."""
         if isinstance(action, SetAirspeed):
-            self.pub_tunnel.publish(TunnelCommand(airspeed_setpoint=action.airspeed))
+            self.sequence += 1
+            self.pub_tunnel.publish(
+                TunnelCommand(
+                    airspeed_setpoint=action.airspeed,
+                    controller=self.get_name(),
+                    sequence=self.sequence,
+                )
+            )
         elif isinstance(action, SetSurfaces):
-            self.pub_surfaces.publish(SurfaceCommand(eta_te=action.eta_te, eta_le=action.eta_le))
+            self.sequence += 1
+            self.pub_surfaces.publish(
+                SurfaceCommand(
+                    eta_te=action.eta_te,
+                    eta_le=action.eta_le,
+                    controller=self.get_name(),
+                    sequence=self.sequence,
+                )
+            )
+        elif isinstance(action, Claim):
+            self.claim(action)
         elif isinstance(action, LockSpring):
             if self.lock_client.service_is_ready():
                 self.lock_client.call_async(SetBool.Request(data=action.locked))
@@ -118,6 +161,28 @@ class SweepNode(Node):
             self.publish_status(action)
         elif isinstance(action, Finished):
             self.publish_result(action)
+
+    def claim(self, action: Claim) -> None:
+        """Claim (or release) the tunnel, and the surfaces if the profile sets them."""
+        if not self.claim_client.service_is_ready():
+            self.get_logger().warning(
+                "no /tunnel/claim service: the tunnel is not claimed (another controller may "
+                "command it too)"
+            )
+            return
+        req = ClaimControl.Request(
+            controller=self.get_name(),
+            tunnel=True,
+            surfaces=action.surfaces,
+            lease=CLAIM_LEASE,
+            release=action.release,
+        )
+        self.claim_client.call_async(req).add_done_callback(self._claimed)
+
+    def _claimed(self, future: Any) -> None:
+        resp = future.result()
+        if resp is not None and not resp.success:
+            self.get_logger().error(f"claim refused: {resp.message}")
 
     def publish_result(self, done: Finished) -> None:
         s = done.summary

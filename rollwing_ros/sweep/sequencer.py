@@ -2,11 +2,12 @@
 from the roll-rate samples when each point is steady.
 
 Its clock is the samples' stamps, so it runs unchanged in real time and in sim time. It is driven
-by two inputs, :meth:`SweepSequencer.tunnel_state` (the measured airspeed and the setpoint the
-tunnel holds) and :meth:`SweepSequencer.sample` (one roll-rate sample), and answers with actions
-for its adapter to carry out, in order: set the airspeed, set the surfaces, lock or free the
-spring, report a status, finish with the result. The sweep node (rollwing_ros.ros.sweep_node)
-is that adapter over ROS 2.
+by two inputs, :meth:`SweepSequencer.tunnel_state` (the measured airspeed) and :meth:`SweepSequencer.sample` (one roll-rate sample), and answers with actions
+for its adapter to carry out, in order: claim the tunnel (and the surfaces), set the airspeed,
+set the surfaces, lock or free the spring, report a status, finish with the result and release
+the claim. The tunnel's watchdog (rollwing_ros.rig.safety) lets a command hold only for a lease,
+so the sequencer sends the current setpoint again every KEEPALIVE s of stamp time while a point
+runs. The sweep node (rollwing_ros.ros.sweep_node) is its adapter over ROS 2.
 """
 
 from __future__ import annotations
@@ -60,6 +61,14 @@ class LockSpring:
 
 
 @dataclass(frozen=True)
+class Claim:
+    """Claim (or release) the tunnel and, if ``surfaces``, the surfaces for this controller."""
+
+    surfaces: bool
+    release: bool = False
+
+
+@dataclass(frozen=True)
 class Status:
     """Where the sweep is, at stamp ``time``."""
 
@@ -83,10 +92,11 @@ class Finished:
     points: tuple[SteadyPoint, ...]
 
 
-Action = SetAirspeed | SetSurfaces | LockSpring | Status | Finished
+Action = Claim | SetAirspeed | SetSurfaces | LockSpring | Status | Finished
 
-#: A setpoint the tunnel has not taken after this long (stamp time, s) is sent again.
-RESEND_AFTER = 0.5
+#: The current setpoint (and surfaces) are sent again this often (stamp time, s): it renews the
+#: command's lease at the tunnel, and repairs a setpoint lost or not taken (a rig restarted).
+KEEPALIVE = 0.5
 #: Steadiness is judged at most this often (stamp time, s), not at every sample.
 CHECK_PERIOD = 0.1
 
@@ -100,7 +110,6 @@ class SweepSequencer:
         self.phase = "waiting for the rig"
         self.index = -1
         self.airspeed = math.nan
-        self.setpoint_seen = math.nan
         self.t_arrived = math.nan
         self.t_sent = math.nan
         self.t_check = -math.inf
@@ -109,11 +118,15 @@ class SweepSequencer:
         self.last_rate = math.nan
         self.done = False
 
+    @property
+    def started(self) -> bool:
+        """The sweep has begun (the rig listened)."""
+        return self.index >= 0
+
     # -------------------------------------------------------------- inputs
-    def tunnel_state(self, airspeed: float, setpoint: float) -> None:
-        """The tunnel's measured airspeed and the setpoint it holds."""
+    def tunnel_state(self, airspeed: float) -> None:
+        """The tunnel's measured airspeed."""
         self.airspeed = airspeed
-        self.setpoint_seen = setpoint
 
     def sample(self, t: float, roll_rate: float, rig_listening: bool) -> list[Action]:
         """One roll-rate sample at stamp ``t``; ``rig_listening``: the rig takes commands now
@@ -126,32 +139,31 @@ class SweepSequencer:
             return []
         branch, target = self.points[self.index]
         rule = self.profile.settle
+        out: list[Action] = []
+        if t >= self.t_sent + KEEPALIVE:
+            out.append(SetAirspeed(target))
+            if self.profile.command_surfaces:
+                out.append(SetSurfaces(self.profile.eta_te, self.profile.eta_le))
+            self.t_sent = t
         if math.isnan(self.t_arrived):
-            out: list[Action] = []
-            if self.setpoint_seen != target and t > self.t_sent + RESEND_AFTER:
-                # The tunnel has not taken the setpoint (lost, or the rig restarted): send it again.
-                out.append(SetAirspeed(target))
-                if self.profile.command_surfaces:
-                    out.append(SetSurfaces(self.profile.eta_te, self.profile.eta_le))
-                self.t_sent = t
             if abs(self.airspeed - target) <= rule.speed_tolerance:
                 self.t_arrived = t
                 self.phase = "dwell"
             return out
         if t < self.t_arrived + rule.dwell:
-            return []
+            return out
         self.phase = "measuring"
         self.window.append((t, roll_rate))
         while self.window and self.window[0][0] < t - rule.window:
             self.window.popleft()
         if t - self.window[0][0] < 0.95 * rule.window or t < self.t_check + CHECK_PERIOD:
-            return []
+            return out
         self.t_check = t
         rates = [r for _, r in self.window]
         steady = is_steady([s for s, _ in self.window], rates, rule.tolerance, rule.horizon)
         self.last_rate = sum(rates) / len(rates)
         if not (steady or t > self.t_arrived + rule.max_wait):
-            return []
+            return out
         mean = self.last_rate
         std = math.sqrt(sum((r - mean) ** 2 for r in rates) / len(rates))
         self.results.append(
@@ -165,12 +177,12 @@ class SweepSequencer:
                 steady,
             )
         )
-        return [self.status(t, steady), *self._next_point(t)]
+        return [*out, self.status(t, steady), *self._next_point(t)]
 
     # -------------------------------------------------------------- sequence
     def _start(self) -> list[Action]:
         p = self.profile
-        out: list[Action] = []
+        out: list[Action] = [Claim(surfaces=p.command_surfaces)]
         if p.command_surfaces:
             out.append(SetSurfaces(p.eta_te, p.eta_le))
         out.append(LockSpring(p.spring_locked))
@@ -190,8 +202,11 @@ class SweepSequencer:
     def _finish(self, t: float) -> list[Action]:
         self.done = True
         self.phase = "done"
+        neutral: list[Action] = [SetSurfaces(0.0, 0.0)] if self.profile.command_surfaces else []
         return [
             SetAirspeed(0.0),
+            *neutral,
+            Claim(surfaces=self.profile.command_surfaces, release=True),
             Finished(t, summarise(self.results), tuple(self.results)),
             self.status(t, True),
         ]

@@ -40,7 +40,9 @@ BUDGETS = (15000.0, 25000.0, 35000.0, 50000.0)  # max_reliable_rate, R30A messag
 def end_to_end(seconds: float, tmp: Path, budget: float) -> None:
     domain = fresh_domain_id()
     bag = tmp / f"e2e_{budget:.0f}"
-    sim = NodeProcess(twin({"max_reliable_rate": float(budget)}), domain_id=domain).start()
+    sim = NodeProcess(
+        twin({"max_reliable_rate": float(budget), "safety.command_timeout": 0.0}), domain_id=domain
+    ).start()
     rec = NodeProcess(recorder(bag), domain_id=domain).start()
     try:
         with Graph(domain) as g:

@@ -38,7 +38,8 @@ from rollwing_ros.ros.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.launch import NodeProcess, NodeSpec
 
 # A quick tunnel, so that the commanded airspeed is reached within the 2 s settling time.
-FAST_TUNNEL = {"tunnel.max_rate": 20.0, "tunnel.time_constant": 0.1}
+# One command holds the tunnel for a whole measurement: no command lease.
+FAST_TUNNEL = {"tunnel.max_rate": 20.0, "tunnel.time_constant": 0.1, "safety.command_timeout": 0.0}
 # Own clock, as fast as it can (no pacing to wall time).
 AS_FAST_AS_POSSIBLE = {"own_clock": True, "time_scale": 0.0}
 

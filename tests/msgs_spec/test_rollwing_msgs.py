@@ -38,7 +38,12 @@ EXPECTED_FIELDS: dict[str, dict[str, str]] = {
         "roll_rate": "double",
         "status": "uint8",
     },
-    "TunnelCommand": {**HEADER, "airspeed_setpoint": "double"},
+    "TunnelCommand": {
+        **HEADER,
+        "airspeed_setpoint": "double",
+        "controller": "string",
+        "sequence": "uint64",
+    },
     "TunnelState": {
         **HEADER,
         "airspeed": "double",
@@ -46,7 +51,36 @@ EXPECTED_FIELDS: dict[str, dict[str, str]] = {
         "dynamic_pressure": "double",
         "air_density": "double",
     },
-    "SurfaceCommand": {**HEADER, "eta_te": "double", "eta_le": "double"},
+    "SurfaceCommand": {
+        **HEADER,
+        "eta_te": "double",
+        "eta_le": "double",
+        "controller": "string",
+        "sequence": "uint64",
+    },
+    "SafetyStatus": {
+        **HEADER,
+        "state": "uint8",
+        "reason": "string",
+        "tunnel_owner": "string",
+        "surfaces_owner": "string",
+        "command_timeout": "double",
+        "hard_max_speed": "double",
+        "max_speed": "double",
+        "hard_max_deflection": "double",
+        "max_deflection": "double",
+        "trip_roll_rate": "double",
+        "trip_twist": "double",
+        "watchdog_events": "uint32",
+        "emergency_stops": "uint32",
+        "trips": "uint32",
+        "commands_applied": "uint64",
+        "commands_rejected": "uint64",
+        "commands_dropped": "uint64",
+        "last_rejection": "string",
+        "pid": "uint32",
+        "started_ns": "int64",
+    },
     "WingState": {
         **HEADER,
         "roll_angle": "double",
@@ -112,6 +146,11 @@ EXPECTED_CONSTANTS: dict[str, dict[str, tuple[str, int]]] = {
         "REGIME_DIVERGED": ("uint8", 2),
     },
     "SweepPoint": {"BRANCH_RISING": ("uint8", 0), "BRANCH_FALLING": ("uint8", 1)},
+    "SafetyStatus": {
+        "STATE_OK": ("uint8", 0),
+        "STATE_WATCHDOG": ("uint8", 1),
+        "STATE_ESTOP": ("uint8", 2),
+    },
 }
 
 
@@ -339,3 +378,27 @@ def test_r30a_channel_over_dds_between_processes(monkeypatch: pytest.MonkeyPatch
         f"\nrclpy init+node {t_node:.3f} s; first message {t_first:.3f} s after "
         f"spawning the publisher (domain {domain})"
     )
+
+
+def test_claim_service_round_trip() -> None:
+    """The claim service's request and response are the documented fields, serialisable."""
+    from rclpy.serialization import deserialize_message, serialize_message
+    from rollwing_msgs.srv import ClaimControl
+
+    req = ClaimControl.Request(controller="sweep", tunnel=True, surfaces=False, lease=5.0)
+    back = deserialize_message(serialize_message(req), ClaimControl.Request)
+    assert (back.controller, back.tunnel, back.surfaces, back.lease, back.release) == (
+        "sweep",
+        True,
+        False,
+        5.0,
+        False,
+    )
+    fields = ClaimControl.Response.get_fields_and_field_types()
+    assert fields == {
+        "success": "boolean",
+        "message": "string",
+        "tunnel_owner": "string",
+        "surfaces_owner": "string",
+    }
+    assert (REPO / "msgs_spec" / "rollwing_msgs" / "srv" / "ClaimControl.srv").exists()

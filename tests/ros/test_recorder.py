@@ -28,7 +28,7 @@ def test_nothing_lost_at_1khz_for_60_s_of_sim_time(tmp_path: Path) -> None:
     domain = fresh_domain_id()
     bag = tmp_path / "lossless"
     sim = NodeProcess(
-        twin(),
+        twin({"safety.command_timeout": 0.0}),  # one command holds the tunnel for the whole run
         domain_id=domain,
         log_path=str(tmp_path / "sim.log"),
     ).start()

@@ -7,6 +7,7 @@ import pytest
 
 from rollwing_ros.aeroelastic.config import load_config
 from rollwing_ros.rig.rig import CommandRejected, Rig
+from rollwing_ros.rig.safety import Interlock
 from rollwing_ros.rig.twin_config import twin_from_dict
 from rollwing_ros.ros import rig_params
 
@@ -41,6 +42,7 @@ def test_a_value_lands_in_its_field(base) -> None:
 def test_runtime_parameters_reach_the_running_rig(base) -> None:
     cfg, twin = base
     rig = Rig(cfg, twin)
+    lock = Interlock(rig, twin.safety)
     runtime = {s.name for s in rig_params.SPECS if s.runtime}
     assert runtime == {
         "spring_locked",
@@ -53,13 +55,36 @@ def test_runtime_parameters_reach_the_running_rig(base) -> None:
         "max_deflection",
     }
     by = rig_params.BY_NAME
-    by["tunnel.max_speed"].apply(rig, 30.0)
+    by["tunnel.max_speed"].apply(lock, 30.0)
     assert rig.twin.tunnel.max_speed == 30.0
-    by["max_deflection"].apply(rig, 0.2)
+    by["max_deflection"].apply(lock, 0.2)
     assert rig.twin.max_deflection == 0.2
-    by["friction.breakaway_moment"].apply(rig, 0.5)
+    by["friction.breakaway_moment"].apply(lock, 0.5)
     assert rig.friction.breakaway == 0.5
-    by["spring_locked"].apply(rig, True)
+    by["spring_locked"].apply(lock, True)
     assert rig.state().spring_locked
     with pytest.raises(CommandRejected):
         rig.set_airspeed(31.0)  # beyond the lowered top speed
+    # hard limits only lowered; -1 (derive/calibrate) only at start-up
+    for name, value in (
+        ("tunnel.max_speed", 41.0),
+        ("max_deflection", 0.5),
+        ("roll_inertia", -1.0),
+    ):
+        with pytest.raises(CommandRejected):
+            by[name].apply(lock, value)
+
+
+def test_safety_settings_are_start_up_parameters(base) -> None:
+    cfg, twin = base
+    names = {s.name for s in rig_params.SPECS if s.name.startswith("safety.")}
+    assert names == {
+        "safety.command_timeout",
+        "safety.wall_grace",
+        "safety.estop_deceleration",
+        "safety.trip_roll_rate",
+        "safety.trip_twist",
+    }
+    assert not any(rig_params.BY_NAME[n].runtime for n in names)
+    _, twin2 = rig_params.apply(cfg, twin, {"safety.command_timeout": 0.0})
+    assert twin2.safety.command_timeout == 0.0

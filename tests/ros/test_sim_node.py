@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from std_srvs.srv import Trigger
 
 from rollwing_ros.aeroelastic.config import load_config
 from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
@@ -21,13 +22,20 @@ pytestmark = pytest.mark.ros
 
 FAST = {"tunnel.max_rate": 10.0, "tunnel.time_constant": 0.2}
 SIM_TIME = {"own_clock": True, "time_scale": 0.0}
+#: These tests hold a setpoint with one command: no command lease (tests/ros/test_safety.py has
+#: the watchdog).
+NO_WATCHDOG = {"safety.command_timeout": 0.0}
 
 
 def start_sim(
     tmp_path: Path, domain: int, params: dict | None = None, params_file: str | None = None
 ) -> NodeProcess:
     return NodeProcess(
-        NodeSpec("rollwing_ros.sim_node", parameters=params or {}, params_file=params_file),
+        NodeSpec(
+            "rollwing_ros.sim_node",
+            parameters={**NO_WATCHDOG, **(params or {})},
+            params_file=params_file,
+        ),
         domain_id=domain,
         log_path=str(tmp_path / f"sim_{domain}.log"),
     ).start()
@@ -180,7 +188,7 @@ def test_bad_commands_rejected_counted_and_twin_keeps_publishing(tmp_path: Path)
                 lambda: (
                     counts().get("rejected_tunnel") == "4"
                     and counts().get("rejected_surfaces") == "3"
-                    and counts().get("rejected_parameters") == "1"
+                    and counts().get("rejected_parameters") == "2"  # rclpy's refusal counted too
                 ),
                 20.0,
             ), counts()
@@ -197,7 +205,7 @@ def test_bad_commands_rejected_counted_and_twin_keeps_publishing(tmp_path: Path)
     assert "beyond the +-20.0 deg limit" in log
 
 
-def test_divergence_is_reported_not_streamed(tmp_path: Path) -> None:
+def test_divergence_trips_the_emergency_stop_and_is_reported_not_streamed(tmp_path: Path) -> None:
     _, _, TunnelCommand, _, WingState = msgs()
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 
@@ -216,6 +224,7 @@ def test_divergence_is_reported_not_streamed(tmp_path: Path) -> None:
             "friction.breakaway_moment": 1.0,
             "friction.sliding_moment": 0.5,
             "diagnostics_rate": 5.0,
+            "safety.trip_twist": 1.5,  # let the divergence trip, not the twist before it
         },
     )
     try:
@@ -230,16 +239,28 @@ def test_divergence_is_reported_not_streamed(tmp_path: Path) -> None:
             )
             assert all(math.isfinite(w.twist) and math.isfinite(w.roll_rate) for w in wing)
             held = [w.twist for w in wing if w.regime == WingState.REGIME_DIVERGED]
-            assert len(held) > 3 and max(held) == min(held)  # state held, not integrated onwards
+            assert len(held) >= 1 and max(held) == min(held)  # state held, not integrated onwards
+            # The divergence tripped the emergency stop: the fan runs down by itself ...
+            assert "torsional divergence" in diag[-1].status[0].message
+            assert g.spin_until(lambda: wing[-1].airspeed < 0.5, 30.0)
+            assert wing[-1].regime != WingState.REGIME_DIVERGED
+            # ... and stays stopped, commands refused with the reason, until it is reset.
             command(g, "/tunnel/command", TunnelCommand(airspeed_setpoint=5.0))
-            assert g.spin_until(lambda: wing[-1].regime == WingState.REGIME_STUCK, 30.0)
+            g.spin_for(1.0)
+            assert wing[-1].airspeed < 0.5
+            assert g.call(Trigger, "/tunnel/reset", Trigger.Request()).success
+            command(g, "/tunnel/command", TunnelCommand(airspeed_setpoint=5.0))
+            assert g.spin_until(lambda: wing[-1].airspeed > 4.0, 30.0)
+            log = sim.log()
     finally:
         sim.stop()
+    assert "EMERGENCY STOP: trip: torsional divergence at U" in log
+    assert "rejected tunnel command: emergency stop" in log
 
 
 def test_services_reset_and_lock_spring_and_params_file(tmp_path: Path) -> None:
     R30AChannel, _, TunnelCommand, _, WingState = msgs()
-    from std_srvs.srv import SetBool, Trigger
+    from std_srvs.srv import SetBool
 
     params = tmp_path / "params.yaml"
     params.write_text(

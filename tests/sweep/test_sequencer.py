@@ -11,6 +11,8 @@ import pytest
 
 from rollwing_ros.sweep.profile import SettleRule, load_profile
 from rollwing_ros.sweep.sequencer import (
+    KEEPALIVE,
+    Claim,
     Finished,
     LockSpring,
     SetAirspeed,
@@ -37,7 +39,7 @@ def run(tmp_path: Path, take_setpoints: bool = True, dt: float = 0.01, t_end: fl
     held = 0.0  # the setpoint the tunnel holds; its airspeed follows at once
     for k in range(int(t_end / dt)):
         t = k * dt
-        seq.tunnel_state(held, held)
+        seq.tunnel_state(held)
         out = seq.sample(t, roll_rate(held), rig_listening=k >= 10)
         for a in out:
             if isinstance(a, SetAirspeed) and take_setpoints:
@@ -48,13 +50,16 @@ def run(tmp_path: Path, take_setpoints: bool = True, dt: float = 0.01, t_end: fl
     return seq, actions
 
 
-def test_waits_for_the_rig_then_sets_surfaces_spring_and_the_first_speed(tmp_path: Path) -> None:
+def test_waits_for_the_rig_then_claims_sets_surfaces_spring_and_the_first_speed(
+    tmp_path: Path,
+) -> None:
     _, actions = run(tmp_path)
-    first = actions[:4]
-    assert isinstance(first[0], SetSurfaces) and first[0].eta_te == pytest.approx(math.radians(5))
-    assert first[1] == LockSpring(False)
-    assert first[2] == SetAirspeed(4.0)
-    assert isinstance(first[3], Status) and first[3].time == pytest.approx(0.1)
+    first = actions[:5]
+    assert first[0] == Claim(surfaces=True)
+    assert isinstance(first[1], SetSurfaces) and first[1].eta_te == pytest.approx(math.radians(5))
+    assert first[2] == LockSpring(False)
+    assert first[3] == SetAirspeed(4.0)
+    assert isinstance(first[4], Status) and first[4].time == pytest.approx(0.1)
 
 
 def test_one_steady_point_per_speed_rising_then_falling(tmp_path: Path) -> None:
@@ -66,16 +71,31 @@ def test_one_steady_point_per_speed_rising_then_falling(tmp_path: Path) -> None:
     assert all(p.steady for p in seq.results)
     (done,) = [a for a in actions if isinstance(a, Finished)]
     assert done.summary.start_speed == 8.0 and done.summary.stop_speed == 6.0
-    # the end: tunnel off, the result, a last status that says done
-    assert actions[-3:] == [SetAirspeed(0.0), done, seq.status(done.time, True)]
+    # the end: tunnel off, surfaces neutral, the claim released, the result, a last status
+    assert actions[-5:] == [
+        SetAirspeed(0.0),
+        SetSurfaces(0.0, 0.0),
+        Claim(surfaces=True, release=True),
+        done,
+        seq.status(done.time, True),
+    ]
     assert actions[-1].phase == "done"
+
+
+def test_the_setpoint_is_sent_again_to_keep_its_lease(tmp_path: Path) -> None:
+    """The tunnel's watchdog lets a command hold for a lease (2 s): while a point runs, the
+    sequencer renews it every KEEPALIVE s of stamp time, whatever the phase."""
+    _, actions = run(tmp_path)
+    sends = [a for a in actions if isinstance(a, SetAirspeed) and a.airspeed == 12.0]
+    assert len(sends) >= 3  # the point takes 1.5 s here (dwell 0.5 s, window 1 s)
+    assert sum(isinstance(a, SetSurfaces) for a in actions) >= len(sends)
 
 
 def test_a_setpoint_not_taken_is_sent_again(tmp_path: Path) -> None:
     seq, actions = run(tmp_path, take_setpoints=False, t_end=3.0)
     sent = [a for a in actions if isinstance(a, SetAirspeed)]
-    # every RESEND_AFTER of stamp time, each with the surfaces again
-    assert len(sent) >= 5 and {a.airspeed for a in sent} == {4.0}
+    # every KEEPALIVE of stamp time, each with the surfaces again
+    assert len(sent) == 1 + int((3.0 - 0.1) / KEEPALIVE) and {a.airspeed for a in sent} == {4.0}
     assert sum(isinstance(a, SetSurfaces) for a in actions) == len(sent)
     assert seq.results == []
 
@@ -89,7 +109,7 @@ def test_a_point_that_never_settles_is_taken_after_max_wait_and_flagged(tmp_path
     t = 0.0
     while len(seq.results) < 1:
         u = seq.points[max(seq.index, 0)][1]
-        seq.tunnel_state(u, u)
+        seq.tunnel_state(u)
         seq.sample(t, float(rng.normal(0.0, 1.0)), rig_listening=True)
         t += 0.01
     assert not seq.results[0].steady and t == pytest.approx(3.0 + 0.01, abs=0.2)

@@ -1,0 +1,78 @@
+"""Manual commands to the tunnel: ``python -m rollwing_ros.command ACTION ...``.
+
+  tunnel U [--hold S | --once]            claim the tunnel, set U m/s, hold, release
+  surfaces ETA_TE ETA_LE [--hold S|--once] claim the surfaces, set them (rad), hold, release
+  estop                                     emergency stop (latched)
+  reset                                     reset the emergency stop (once the air has stopped)
+  status                                    the safety status
+
+A command holds only for the twin's lease, so the tool keeps sending it while it holds (by
+default until Ctrl-C); when it stops, the watchdog runs the tunnel down and returns the surfaces
+to neutral. It runs on ROS_DOMAIN_ID. Exit 1 when the twin refuses, with its reason.
+(rollwing_ros.ros.command_tool)
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from rclpy.executors import ExternalShutdownException
+from rollwing_msgs.msg import SurfaceCommand, TunnelCommand
+
+from rollwing_ros.ros.command_tool import CommandFailed, Operator, hold_from, status_text
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Command-line entry point."""
+    ap = argparse.ArgumentParser(
+        prog="python -m rollwing_ros.command",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    ap.add_argument("--name", default="manual", help="controller name for the claim")
+    ap.add_argument("--timeout", type=float, default=10.0, help="wait for the twin, s")
+    sub = ap.add_subparsers(dest="action", required=True)
+    t = sub.add_parser("tunnel", help="set the airspeed, m/s")
+    t.add_argument("airspeed", type=float)
+    s = sub.add_parser("surfaces", help="set the surfaces, rad")
+    s.add_argument("eta_te", type=float)
+    s.add_argument("eta_le", type=float)
+    for p in (t, s):
+        p.add_argument("--hold", type=float, default=None, help="hold this many s")
+        p.add_argument("--once", action="store_true", help="send once and release")
+    for name in ("estop", "reset", "status"):
+        sub.add_parser(name)
+    args = ap.parse_args(argv)
+    try:
+        op = Operator(args.name, timeout=args.timeout)
+    except Exception as err:  # rclpy may fail to start (e.g. SROS2 asked for, see security)
+        print(f"command: {err}", file=sys.stderr)
+        return 2
+    try:
+        if args.action == "tunnel":
+            op.command(
+                TunnelCommand(airspeed_setpoint=args.airspeed), hold_from(args.hold, args.once)
+            )
+        elif args.action == "surfaces":
+            op.command(
+                SurfaceCommand(eta_te=args.eta_te, eta_le=args.eta_le),
+                hold_from(args.hold, args.once),
+            )
+        elif args.action == "estop":
+            print(op.trigger("/tunnel/estop"))
+        elif args.action == "reset":
+            print(op.trigger("/tunnel/reset"))
+        print(status_text(op.latest_status()))
+    except CommandFailed as err:
+        print(f"command: {err}", file=sys.stderr)
+        return 1
+    except (KeyboardInterrupt, ExternalShutdownException):
+        print("command: interrupted; the claim lapses with its lease", file=sys.stderr)
+    finally:
+        op.close()
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

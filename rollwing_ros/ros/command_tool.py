@@ -1,0 +1,135 @@
+"""Manual commands to the twin (or a tunnel with the same interface), as an operator gives them:
+claim, command, keep the lease alive while holding, release. The library behind
+``python -m rollwing_ros.command``.
+
+A command holds at the tunnel only for its lease (the twin's ``safety.command_timeout``), so a
+held command is sent again every ``KEEPALIVE`` s; when the tool stops (the hold time is over,
+or Ctrl-C), it releases the claim and the watchdog runs the tunnel down and returns the surfaces
+to neutral, as a dead-man control does.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from dataclasses import dataclass
+
+from rollwing_msgs.msg import SafetyStatus, SurfaceCommand, TunnelCommand
+from rollwing_msgs.srv import ClaimControl
+from std_srvs.srv import Trigger
+
+from rollwing_ros.rig.safety import STATE_NAMES
+from rollwing_ros.ros import qos
+from rollwing_ros.ros.graph import Graph
+
+#: A held command is sent again this often (wall s); the twin's lease is 2 s by default.
+KEEPALIVE = 0.5
+
+
+class CommandFailed(RuntimeError):
+    """The twin refused, or did not answer; the message says why."""
+
+
+@dataclass(frozen=True)
+class Hold:
+    """How long to hold a command: ``seconds`` (0: send once and release; inf: until Ctrl-C)."""
+
+    seconds: float
+
+
+def _domain() -> int:
+    raw = os.environ.get("ROS_DOMAIN_ID", "0")
+    return int(raw) if raw.isdigit() else 0
+
+
+def status_text(m: SafetyStatus) -> str:
+    """One line of the safety status."""
+    owners = f"tunnel owner '{m.tunnel_owner or '-'}', surfaces owner '{m.surfaces_owner or '-'}'"
+    reason = f" ({m.reason})" if m.reason else ""
+    return (
+        f"safety: {STATE_NAMES[m.state]}{reason}; {owners}; top speed {m.max_speed:g} of "
+        f"{m.hard_max_speed:g} m/s; applied {m.commands_applied}, rejected "
+        f"{m.commands_rejected}, dropped {m.commands_dropped}"
+        + (f"; last rejection: {m.last_rejection}" if m.last_rejection else "")
+    )
+
+
+class Operator:
+    """A named controller on the graph of ``domain_id``."""
+
+    def __init__(self, name: str, domain_id: int | None = None, timeout: float = 10.0):
+        self.name = name
+        self.timeout = timeout
+        self.graph = Graph(_domain() if domain_id is None else domain_id)
+        self.status = self.graph.collect(SafetyStatus, "/safety/status", qos.LATCHED)
+        self.sequence = 0
+
+    def close(self) -> None:
+        self.graph.close()
+
+    def latest_status(self) -> SafetyStatus:
+        if not self.graph.spin_until(lambda: bool(self.status), self.timeout):
+            raise CommandFailed("no /safety/status: is the twin running on this domain?")
+        return self.status[-1]
+
+    def claim(self, tunnel: bool, surfaces: bool, release: bool = False) -> None:
+        req = ClaimControl.Request(
+            controller=self.name, tunnel=tunnel, surfaces=surfaces, release=release
+        )
+        try:
+            resp = self.graph.call(ClaimControl, "/tunnel/claim", req, self.timeout)
+        except TimeoutError as err:
+            raise CommandFailed(f"{err}: is the twin running on this domain?") from err
+        if resp is None or not resp.success:
+            raise CommandFailed(f"claim refused: {resp.message if resp else 'no answer'}")
+
+    def trigger(self, service: str) -> str:
+        try:
+            resp = self.graph.call(Trigger, service, Trigger.Request(), self.timeout)
+        except TimeoutError as err:
+            raise CommandFailed(f"{err}: is the twin running on this domain?") from err
+        if resp is None or not resp.success:
+            raise CommandFailed(resp.message if resp else f"no answer from {service}")
+        return str(resp.message)
+
+    def send(self, msg: TunnelCommand | SurfaceCommand) -> None:
+        self.sequence += 1
+        msg.controller, msg.sequence = self.name, self.sequence
+        topic = "/tunnel/command" if isinstance(msg, TunnelCommand) else "/surfaces/command"
+        self.graph.send(topic, msg, self.timeout)
+
+    def command(self, msg: TunnelCommand | SurfaceCommand, hold: Hold) -> None:
+        """Claim, send ``msg`` (again every KEEPALIVE s while holding), check it was taken,
+        release."""
+        tunnel = isinstance(msg, TunnelCommand)
+        before = self.latest_status().commands_rejected
+        self.claim(tunnel=tunnel, surfaces=not tunnel)
+        try:
+            t_end = time.monotonic() + hold.seconds
+            self.send(msg)
+            self._check_taken(before)
+            while time.monotonic() < t_end:
+                self.graph.spin_for(min(KEEPALIVE, max(t_end - time.monotonic(), 0.0)))
+                if time.monotonic() < t_end:
+                    self.send(msg)
+        finally:
+            self.claim(tunnel=tunnel, surfaces=not tunnel, release=True)
+
+    def _check_taken(self, rejected_before: int) -> None:
+        """Refused by the twin? Its status counts the rejection and says why."""
+        self.graph.spin_for(0.3)
+        m = self.status[-1]
+        if m.commands_rejected > rejected_before:
+            raise CommandFailed(f"rejected: {m.last_rejection}")
+
+
+def hold_from(seconds: float | None, once: bool) -> Hold:
+    """--hold S / --once, as a Hold (neither: until Ctrl-C)."""
+    if once:
+        return Hold(0.0)
+    if seconds is None:
+        return Hold(math.inf)
+    if not (math.isfinite(seconds) and seconds >= 0.0):
+        raise CommandFailed(f"--hold {seconds}: must be a number of seconds >= 0")
+    return Hold(seconds)

@@ -1,0 +1,362 @@
+"""The tunnel protects itself, over a real ROS 2 graph (separate processes, private domains):
+watchdog, emergency stop, claims, one twin to a domain, every command accounted for, parameters
+that tell the truth, supervision, and SROS2 said honestly."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from rcl_interfaces.srv import SetParameters
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rollwing_msgs.msg import SafetyStatus, TunnelCommand, TunnelState
+from rollwing_msgs.srv import ClaimControl
+
+from rollwing_ros.interfaces.stamps import header_seconds
+from rollwing_ros.ros import qos
+from rollwing_ros.ros.graph import Graph, fresh_domain_id
+from rollwing_ros.ros.launch import NodeProcess, NodeSpec, ros_env
+
+pytestmark = pytest.mark.ros
+
+#: A quick tunnel (10 m/s^2, 0.2 s lag) in real time: faults play out in seconds.
+QUICK_TUNNEL = {"tunnel.max_rate": 10.0, "tunnel.time_constant": 0.2}
+
+
+def start_sim(tmp_path: Path, domain: int, name: str = "sim", **params: object) -> NodeProcess:
+    return NodeProcess(
+        NodeSpec("rollwing_ros.sim_node", parameters={**QUICK_TUNNEL, **params}),
+        domain_id=domain,
+        log_path=str(tmp_path / f"{name}.log"),
+    ).start()
+
+
+def tool(domain: int, *args: str, timeout: float = 60.0) -> subprocess.CompletedProcess[str]:
+    """The manual command tool, as a user runs it."""
+    return subprocess.run(
+        [sys.executable, "-m", "rollwing_ros.command", *args],
+        env=ros_env(domain),
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def holding(domain: int, *args: str) -> subprocess.Popen[str]:
+    """The manual command tool holding a command, in the background."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "rollwing_ros.command", *args],
+        env=ros_env(domain),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+def watch(g: Graph) -> tuple[list[TunnelState], list[SafetyStatus]]:
+    return g.collect(TunnelState, "/tunnel/state"), g.collect(
+        SafetyStatus, "/safety/status", qos.LATCHED
+    )
+
+
+def test_a_killed_controller_leaves_the_tunnel_running_down(tmp_path: Path) -> None:
+    domain = fresh_domain_id()
+    sim = start_sim(tmp_path, domain)
+    ctl = None
+    try:
+        with Graph(domain) as g:
+            tunnel, status = watch(g)
+            assert g.spin_until(lambda: bool(status), 20.0), sim.log()
+            ctl = holding(domain, "--name", "ctl", "tunnel", "25")
+            assert g.spin_until(lambda: tunnel and tunnel[-1].airspeed > 24.5, 30.0), sim.log()
+            assert status[-1].tunnel_owner == "ctl"
+            os.kill(ctl.pid, signal.SIGKILL)
+            t_kill = time.monotonic()
+            # lease 2 s, then the run-down from 25 m/s at 10 m/s^2 through a 0.2 s lag
+            assert g.spin_until(lambda: tunnel[-1].airspeed < 0.1, 2.0 + 2.5 + 3.0), sim.log()
+            t_safe = time.monotonic() - t_kill
+            assert status[-1].state == SafetyStatus.STATE_WATCHDOG
+            assert "no fresh tunnel command for 2 s" in status[-1].reason
+            assert status[-1].watchdog_events == 1 and status[-1].tunnel_owner == ""
+    finally:
+        if ctl is not None:
+            ctl.kill()
+        sim.stop()
+    print(f"\nkilled controller at 25 m/s: tunnel at rest {t_safe:.2f} s after the kill")
+    assert 2.0 < t_safe < 7.5
+    assert "watchdog: no fresh tunnel command" in sim.log()
+
+
+def test_emergency_stop_runs_down_rejects_commands_until_reset(tmp_path: Path) -> None:
+    domain = fresh_domain_id()
+    sim = start_sim(tmp_path, domain, **{"safety.estop_deceleration": 2.0})
+    try:
+        with Graph(domain) as g:
+            tunnel, status = watch(g)
+            assert g.spin_until(lambda: bool(status), 20.0), sim.log()
+            held = holding(domain, "tunnel", "20", "--hold", "60")
+            try:
+                assert g.spin_until(lambda: tunnel and tunnel[-1].airspeed > 19.5, 30.0)
+                assert "emergency stop" in tool(domain, "estop").stdout
+                assert g.spin_until(lambda: status[-1].state == SafetyStatus.STATE_ESTOP, 5.0)
+                assert status[-1].tunnel_owner == ""  # an emergency stop ends every claim
+                tunnel.clear()
+                g.spin_for(1.0)
+                # the air does not stop at once: at most 2 m/s per second through the lag
+                speeds = [(header_seconds(m), m.airspeed) for m in tunnel]
+                assert speeds[-1][1] > 5.0 and all(m.airspeed_setpoint == 0.0 for m in tunnel)
+                rate = (speeds[0][1] - speeds[-1][1]) / (speeds[-1][0] - speeds[0][0])
+                assert 1.0 < rate <= 2.0 * 1.05
+                refused = tool(domain, "--name", "op", "tunnel", "10", "--once")
+                assert refused.returncode == 1 and "emergency stop" in refused.stderr
+                early = tool(domain, "reset")
+                assert early.returncode == 1 and "still running down" in early.stderr
+                assert g.spin_until(lambda: tunnel[-1].airspeed < 0.3, 20.0)
+                print(f"\nemergency stop from 20 m/s: run-down at {rate:.2f} m/s^2")
+            finally:
+                held.kill()
+            assert tool(domain, "reset").returncode == 0
+            again = holding(domain, "tunnel", "5", "--hold", "5")
+            assert g.spin_until(lambda: tunnel[-1].airspeed_setpoint == 5.0, 20.0)
+            assert again.wait(timeout=30) == 0, again.stderr.read() if again.stderr else ""
+            assert status[-1].emergency_stops == 1
+    finally:
+        sim.stop()
+    assert "EMERGENCY STOP: emergency stop service" in sim.log()
+
+
+def test_a_claim_shuts_out_other_controllers_until_released(tmp_path: Path) -> None:
+    domain = fresh_domain_id()
+    sim = start_sim(tmp_path, domain, **{"safety.command_timeout": 0.0})
+    try:
+        with Graph(domain) as g:
+            tunnel, status = watch(g)
+            assert g.spin_until(lambda: bool(status), 20.0), sim.log()
+            claim = ClaimControl.Request(controller="sweep", tunnel=True, lease=60.0)
+            assert g.call(ClaimControl, "/tunnel/claim", claim).success
+            g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=12.0, controller="sweep"))
+            g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=30.0, controller="intruder"))
+            g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=30.0))
+            assert g.spin_until(lambda: status[-1].commands_rejected == 2, 10.0)
+            assert "claimed by 'sweep', not by" in status[-1].last_rejection
+            assert status[-1].tunnel_owner == "sweep"
+            g.spin_for(1.0)
+            assert tunnel[-1].airspeed_setpoint == 12.0
+            other = ClaimControl.Request(controller="intruder", tunnel=True)
+            resp = g.call(ClaimControl, "/tunnel/claim", other)
+            assert not resp.success and resp.tunnel_owner == "sweep"
+            release = ClaimControl.Request(controller="sweep", tunnel=True, release=True)
+            assert g.call(ClaimControl, "/tunnel/claim", release).success
+            g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=8.0, controller="intruder"))
+            assert g.spin_until(lambda: tunnel[-1].airspeed_setpoint == 8.0, 10.0)
+    finally:
+        sim.stop()
+
+
+def test_a_second_twin_on_the_domain_refuses_to_run(tmp_path: Path) -> None:
+    domain = fresh_domain_id()
+    first = start_sim(tmp_path, domain, "first")
+    try:
+        with Graph(domain) as g:
+            _, status = watch(g)
+            assert g.spin_until(lambda: bool(status), 20.0), first.log()
+        t0 = time.monotonic()
+        second = subprocess.run(
+            [sys.executable, "-m", "rollwing_ros.sim_node"],
+            env=ros_env(domain),
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        took = time.monotonic() - t0
+        assert first.alive()
+    finally:
+        first.stop()
+    print(f"\nsecond twin on the domain: refused after {took:.2f} s (process start included)")
+    assert second.returncode == 2
+    assert "another twin" in second.stderr and f"ROS_DOMAIN_ID {domain}" in second.stderr
+
+
+def test_a_burst_of_ten_thousand_commands_is_fully_accounted_for(tmp_path: Path) -> None:
+    domain = fresh_domain_id()
+    sim = start_sim(tmp_path, domain)
+    n = 10_000
+    try:
+        with Graph(domain) as g:
+            _, status = watch(g)
+            assert g.spin_until(lambda: bool(status), 20.0), sim.log()
+            pub = g.node.create_publisher(
+                TunnelCommand,
+                "/tunnel/command",
+                QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
+            )
+            assert g.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
+            t0 = time.monotonic()
+            for k in range(1, n + 1):  # all invalid: beyond the tunnel's top speed
+                pub.publish(TunnelCommand(airspeed_setpoint=99.0, controller="burst", sequence=k))
+            burst = time.monotonic() - t0
+            # and one valid last command, so that a loss at the end would show as a gap too
+            pub.publish(TunnelCommand(airspeed_setpoint=0.0, controller="burst", sequence=n + 1))
+
+            def accounted() -> int:
+                m = status[-1]
+                return m.commands_applied + m.commands_rejected + m.commands_dropped
+
+            assert g.spin_until(lambda: accounted() == n + 1, 30.0), status[-1]
+            g.spin_for(1.5)
+            m = status[-1]
+            assert accounted() == n + 1 and m.commands_applied == 1
+            log = sim.log()
+    finally:
+        sim.stop()
+    print(
+        f"\nburst of {n} in {burst:.2f} s: rejected {m.commands_rejected}, dropped {m.commands_dropped}"
+    )
+    assert burst < 5.0
+    # throttled: a line a second, not ten thousand
+    assert 1 <= log.count("rejected tunnel command: airspeed setpoint 99.0") < 20
+
+
+def test_parameters_tell_the_truth(tmp_path: Path) -> None:
+    typo = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "rollwing_ros.sim_node",
+            *NodeSpec("m", parameters={"tunnel.max_sped": 30.0}).argv(),
+        ],
+        env=ros_env(fresh_domain_id()),
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert typo.returncode == 2
+    assert "unknown parameter 'tunnel.max_sped'; did you mean 'tunnel.max_speed'?" in typo.stderr
+    domain = fresh_domain_id()
+    sim = start_sim(tmp_path, domain)
+    try:
+        with Graph(domain) as g:
+            _, status = watch(g)
+            assert g.spin_until(lambda: bool(status), 20.0), sim.log()
+            refused = g.set_parameters("rollwing_sim", {"tunnel.max_speed": 39.0 + 61.0})
+            assert refused and "only lower than the hard limit 40.0 m/s" in refused[0]
+            assert "start-up only" in g.set_parameters("rollwing_sim", {"roll_inertia": -1.0})[0]
+            assert g.set_parameters("rollwing_sim", {"friction.breakaway_moment": -1.0})
+            assert g.set_parameters("rollwing_sim", {"tunnel.max_speed": 30.0}) == []
+            assert g.set_parameters("rollwing_sim", {"safety.trip_twist": 1.0})  # read-only
+            req = SetParameters.Request(
+                parameters=[Parameter("time_scale", value=-5.0).to_parameter_msg()]
+            )
+            assert (
+                not g.call(SetParameters, "/rollwing_sim/set_parameters", req).results[0].successful
+            )
+            assert g.spin_until(lambda: status[-1].max_speed == 30.0, 10.0)
+            g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=35.0))
+            assert g.spin_until(
+                lambda: "above the tunnel's 30.0 m/s" in status[-1].last_rejection, 10.0
+            )
+    finally:
+        sim.stop()
+
+
+def _run_processes(supervisor: int) -> list[int]:
+    """Live processes started under ``supervisor`` (their environment names it)."""
+    mark = f"ROLLWING_SUPERVISOR_PID={supervisor}".encode()
+    out = []
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            if mark in (d / "environ").read_bytes().split(b"\0"):
+                stat = (d / "stat").read_text()
+                if stat.rsplit(")", 1)[1].split()[0] != "Z":
+                    out.append(int(d.name))
+        except OSError:
+            continue
+    return out
+
+
+def test_a_killed_experiment_leaves_no_process_and_the_tunnel_at_rest(tmp_path: Path) -> None:
+    from rollwing_ros.bag.reader import read_bag
+
+    prof = tmp_path / "long.yaml"
+    prof.write_text("name: long\nup: [8, 12, 16, 20, 24]\ndown: [20, 10]\n")
+    exp = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "rollwing_ros.experiment",
+            "--profile",
+            str(prof),
+            "--bags",
+            str(tmp_path),
+            "--name",
+            "killed",
+            "--quiet",
+        ],
+        env=ros_env(),
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    bag = tmp_path / "killed"
+    logs = tmp_path / ".killed_logs"
+    try:
+        deadline = time.monotonic() + 120.0
+        while time.monotonic() < deadline:  # until the tunnel runs above 10 m/s
+            log = (logs / "sweep.log").read_text() if (logs / "sweep.log").exists() else ""
+            sim_log = (logs / "sim.log").read_text() if (logs / "sim.log").exists() else ""
+            if "claims the tunnel" in sim_log and len(list(bag.glob("*.mcap"))) and log:
+                time.sleep(3.0)
+                break
+            time.sleep(0.2)
+        children = _run_processes(exp.pid)
+        assert len(children) >= 3, children
+        exp.send_signal(signal.SIGKILL)
+        exp.wait()
+        t0 = time.monotonic()
+        while _run_processes(exp.pid) and time.monotonic() - t0 < 5.0:
+            time.sleep(0.05)
+        gone = time.monotonic() - t0
+    finally:
+        for pid in _run_processes(exp.pid):
+            os.kill(pid, signal.SIGKILL)
+    print(f"\nexperiment SIGKILLed: its {len(children)} children gone after {gone:.2f} s")
+    assert gone < 2.0, f"children left after {gone:.1f} s"
+    sim_log = (logs / "sim.log").read_text()
+    assert "EMERGENCY STOP: the supervising process" in sim_log
+    assert "supervisor gone: tunnel at 0.00 m/s" in sim_log
+    tunnel = read_bag(bag, ["/tunnel/state"]).topic("/tunnel/state")
+    assert tunnel and tunnel[-1][1].airspeed < 0.05  # the bag holds the run-down to rest
+
+
+@pytest.mark.parametrize(
+    "strategy,code,word", [("Enforce", 2, "error"), ("Permissive", None, "warning")]
+)
+def test_sros2_is_said_in_one_line(strategy: str, code: int | None, word: str) -> None:
+    env = ros_env(
+        fresh_domain_id(),
+        {"ROS_SECURITY_ENABLE": "true", "ROS_SECURITY_STRATEGY": strategy},
+    )
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "rollwing_ros.sweep_node"],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        _, err = proc.communicate(timeout=5.0)
+    except subprocess.TimeoutExpired:
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=30.0)
+    lines = [ln for ln in err.splitlines() if "no security libraries" in ln]
+    assert len(lines) == 1 and lines[0].startswith(f"rollwing_sweep: {word}:")
+    if code is not None:
+        assert proc.returncode == code
+    assert "Traceback" not in err
