@@ -275,6 +275,12 @@ class Rig:
             regime=self.regime,
         )
 
+    def watched(self) -> tuple[int, float, float, float]:
+        """(regime, roll rate, twist, airspeed) now: what the interlock checks after every
+        chunk, without building the whole RigState."""
+        st = self._st
+        return self.regime, float(st[rl.P]), float(st[rl.ALPHA]), float(st[rl.U])
+
     # ---------------------------------------------------------------- stepping
     def advance(self, duration: float) -> R30ABatch:
         """Step the rig by at least ``duration`` seconds (whole aerodynamic steps: the rig's time

@@ -96,6 +96,8 @@ class Interlock:
         self._last_sequence: dict[str, int] = {}
         #: Log lines of what the interlock did, oldest first; the node logs and clears them.
         self.events: deque[tuple[str, str]] = deque(maxlen=1000)
+        #: Counts every change of state, claims or limits (a reporter compares it, cheaply).
+        self.version = 0
 
     # ------------------------------------------------------------ inputs
     def command_tunnel(self, setpoint: float, controller: str = "", sequence: int = 0) -> None:
@@ -233,6 +235,7 @@ class Interlock:
             )
         self._normal_tunnel = replace(self._normal_tunnel, max_speed=float(value))
         self.rig.set_tunnel(replace(self.rig.twin.tunnel, max_speed=float(value)))
+        self.version += 1
 
     def set_tunnel_dynamics(self, field: str, value: float) -> None:
         """The tunnel's lag (time_constant) or rate limit (max_rate) in normal operation."""
@@ -248,6 +251,7 @@ class Interlock:
                 f"{self.hard_max_deflection:.4f} rad of the rig configuration"
             )
         self.rig.set_max_deflection(value)
+        self.version += 1
         s = self.rig.state()
         if abs(s.eta_te) > value or abs(s.eta_le) > value:
             self.rig.set_surfaces(
@@ -307,30 +311,33 @@ class Interlock:
         self._event("warning", f"watchdog: {reason}")
 
     def _trip_condition(self) -> str:
-        s = self.rig.state()
+        regime, roll_rate, twist, airspeed = self.rig.watched()
         cfg = self.config
-        if s.regime == REGIME_DIVERGED:
-            lam = self.rig.cfg.lam(s.airspeed)
+        if regime == REGIME_DIVERGED:
+            lam = self.rig.cfg.lam(airspeed)
             return (
-                f"torsional divergence at U = {s.airspeed:.2f} m/s "
+                f"torsional divergence at U = {airspeed:.2f} m/s "
                 f"(lambda {lam:.3f} beyond {self.rig.lambda_divergence[0]:.3f})"
             )
-        if abs(s.roll_rate) > cfg.trip_roll_rate:
-            return f"roll rate {s.roll_rate:.2f} rad/s beyond +-{cfg.trip_roll_rate:g} rad/s"
-        if abs(s.twist) > cfg.trip_twist:
-            return f"twist {s.twist:.4f} rad beyond +-{cfg.trip_twist:g} rad"
-        if s.airspeed > self.hard_max_speed + cfg.overspeed_margin:
+        if abs(roll_rate) > cfg.trip_roll_rate:
+            return f"roll rate {roll_rate:.2f} rad/s beyond +-{cfg.trip_roll_rate:g} rad/s"
+        if abs(twist) > cfg.trip_twist:
+            return f"twist {twist:.4f} rad beyond +-{cfg.trip_twist:g} rad"
+        if airspeed > self.hard_max_speed + cfg.overspeed_margin:
             return (
-                f"over-speed: U = {s.airspeed:.2f} m/s above {self.hard_max_speed:g} m/s "
+                f"over-speed: U = {airspeed:.2f} m/s above {self.hard_max_speed:g} m/s "
                 f"+ {cfg.overspeed_margin:g}"
             )
         return ""
 
     # ------------------------------------------------------------ reporting
     def _set_state(self, state: int, reason: str) -> None:
+        if (state, reason) != (self.state, self.reason):
+            self.version += 1
         self.state, self.reason = state, reason
 
     def _event(self, level: str, text: str) -> None:
+        self.version += 1
         self.events.append((level, text))
 
     def take_events(self) -> list[tuple[str, str]]:

@@ -15,7 +15,7 @@ import os
 import time
 from dataclasses import dataclass
 
-from rollwing_msgs.msg import SafetyStatus, SurfaceCommand, TunnelCommand
+from rollwing_msgs.msg import SafetyStatus, SurfaceCommand, TunnelCommand, TunnelState, WingState
 from rollwing_msgs.srv import ClaimControl
 from std_srvs.srv import Trigger
 
@@ -25,6 +25,8 @@ from rollwing_ros.ros.graph import Graph
 
 #: A held command is sent again this often (wall s); the twin's lease is 2 s by default.
 KEEPALIVE = 0.5
+#: The rig's state must show a command within this many wall s, or it was not taken.
+TAKEN_WITHIN = 2.0
 
 
 class CommandFailed(RuntimeError):
@@ -63,6 +65,8 @@ class Operator:
         self.timeout = timeout
         self.graph = Graph(_domain() if domain_id is None else domain_id)
         self.status = self.graph.collect(SafetyStatus, "/safety/status", qos.LATCHED)
+        self.tunnel = self.graph.collect(TunnelState, "/tunnel/state", qos.SENSOR)
+        self.wing = self.graph.collect(WingState, "/wing/state", qos.SENSOR)
         self.sequence = 0
 
     def close(self) -> None:
@@ -100,15 +104,15 @@ class Operator:
         self.graph.send(topic, msg, self.timeout)
 
     def command(self, msg: TunnelCommand | SurfaceCommand, hold: Hold) -> None:
-        """Claim, send ``msg`` (again every KEEPALIVE s while holding), check it was taken,
-        release."""
+        """Claim, send ``msg`` (again every KEEPALIVE s while holding), check that the rig took
+        it, release."""
         tunnel = isinstance(msg, TunnelCommand)
-        before = self.latest_status().commands_rejected
+        self.latest_status()
         self.claim(tunnel=tunnel, surfaces=not tunnel)
         try:
             t_end = time.monotonic() + hold.seconds
             self.send(msg)
-            self._check_taken(before)
+            self._check_taken(msg)
             while time.monotonic() < t_end:
                 self.graph.spin_for(min(KEEPALIVE, max(t_end - time.monotonic(), 0.0)))
                 if time.monotonic() < t_end:
@@ -116,12 +120,19 @@ class Operator:
         finally:
             self.claim(tunnel=tunnel, surfaces=not tunnel, release=True)
 
-    def _check_taken(self, rejected_before: int) -> None:
-        """Refused by the twin? Its status counts the rejection and says why."""
-        self.graph.spin_for(0.3)
-        m = self.status[-1]
-        if m.commands_rejected > rejected_before:
-            raise CommandFailed(f"rejected: {m.last_rejection}")
+    def _check_taken(self, msg: TunnelCommand | SurfaceCommand) -> None:
+        """The rig's own state shows the command within TAKEN_WITHIN s, or the twin refused it
+        (its status says why)."""
+        if not self.graph.spin_until(lambda: self._shows(msg), TAKEN_WITHIN):
+            reason = self.status[-1].last_rejection if self.status else ""
+            raise CommandFailed(f"not taken by the rig: {reason or 'no reason given'}")
+
+    def _shows(self, msg: TunnelCommand | SurfaceCommand) -> bool:
+        """The latest tunnel or wing state holds what ``msg`` asked for."""
+        if isinstance(msg, TunnelCommand):
+            return bool(self.tunnel) and self.tunnel[-1].airspeed_setpoint == msg.airspeed_setpoint
+        w = self.wing[-1] if self.wing else None
+        return w is not None and (w.eta_te, w.eta_le) == (msg.eta_te, msg.eta_le)
 
 
 def hold_from(seconds: float | None, once: bool) -> Hold:

@@ -142,18 +142,8 @@ class SafetyServices:
             self.pub_status.publish(self.status())
 
     def _key(self) -> tuple[object, ...]:
-        lock = self.interlock
-        return (
-            lock.state,
-            lock.reason,
-            lock.owner(TUNNEL),
-            lock.owner(SURFACES),
-            lock.rig.twin.tunnel.max_speed,
-            lock.rig.twin.max_deflection,
-            lock.accounts.watchdog_events,
-            lock.accounts.emergency_stops,
-            self.last_rejection,
-        )
+        """What, when it changes, is published at once (the counts go out once a second)."""
+        return (self.interlock.version, self.last_rejection)
 
     def status(self) -> SafetyStatus:
         lock, a, cfg = self.interlock, self.interlock.accounts, self.interlock.config

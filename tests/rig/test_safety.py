@@ -215,3 +215,16 @@ def test_bad_settings_are_refused() -> None:
         SafetyConfig(trip_twist=0.0)
     with pytest.raises(ValueError, match="command_timeout"):
         SafetyConfig(command_timeout=math.nan)
+
+
+def test_the_version_counts_changes_a_reporter_must_publish(configs) -> None:
+    lock, wall = make(configs, command_timeout=0.0)
+    v0 = lock.version
+    lock.command_tunnel(5.0)
+    run(lock, wall, 0.1)
+    assert lock.version == v0  # a command taken, nothing else: no change to report at once
+    lock.claim("ctl", (TUNNEL,))
+    lock.set_max_speed(30.0)
+    assert lock.version == v0 + 2
+    lock.emergency_stop("test")
+    assert lock.version > v0 + 2 and lock.rig.watched()[3] == lock.rig.state().airspeed

@@ -95,7 +95,7 @@ def test_a_killed_controller_leaves_the_tunnel_running_down(tmp_path: Path) -> N
 
 def test_emergency_stop_runs_down_rejects_commands_until_reset(tmp_path: Path) -> None:
     domain = fresh_domain_id()
-    sim = start_sim(tmp_path, domain, **{"safety.estop_deceleration": 2.0})
+    sim = start_sim(tmp_path, domain, **{"safety.estop_deceleration": 1.0})
     try:
         with Graph(domain) as g:
             tunnel, status = watch(g)
@@ -108,16 +108,16 @@ def test_emergency_stop_runs_down_rejects_commands_until_reset(tmp_path: Path) -
                 assert status[-1].tunnel_owner == ""  # an emergency stop ends every claim
                 tunnel.clear()
                 g.spin_for(1.0)
-                # the air does not stop at once: at most 2 m/s per second through the lag
+                # the air does not stop at once: at most 1 m/s per second through the lag
                 speeds = [(header_seconds(m), m.airspeed) for m in tunnel]
                 assert speeds[-1][1] > 5.0 and all(m.airspeed_setpoint == 0.0 for m in tunnel)
                 rate = (speeds[0][1] - speeds[-1][1]) / (speeds[-1][0] - speeds[0][0])
-                assert 1.0 < rate <= 2.0 * 1.05
+                assert 0.5 < rate <= 1.0 * 1.05
                 refused = tool(domain, "--name", "op", "tunnel", "10", "--once")
                 assert refused.returncode == 1 and "emergency stop" in refused.stderr
                 early = tool(domain, "reset")
                 assert early.returncode == 1 and "still running down" in early.stderr
-                assert g.spin_until(lambda: tunnel[-1].airspeed < 0.3, 20.0)
+                assert g.spin_until(lambda: tunnel[-1].airspeed < 0.3, 30.0)
                 print(f"\nemergency stop from 20 m/s: run-down at {rate:.2f} m/s^2")
             finally:
                 held.kill()
