@@ -408,13 +408,19 @@ RUN_DOWN_WALL = 1.2
 
 
 def run_down_and_exit(node: SimNode) -> None:
-    """The supervising process is gone: emergency stop, then run the rig as fast as it goes
-    (publishing) until the air has stopped or RUN_DOWN_WALL s have passed."""
+    """The supervising process is gone: emergency stop, then run the rig as fast as it goes until
+    the air has stopped or RUN_DOWN_WALL s have passed. The run-down is published as /clock and
+    tunnel and wing state in 0.1 s steps of sim time (the R30A stream ends with the emergency
+    stop: sampling and publishing a thousand samples a second would slow the run-down)."""
     node.interlock.emergency_stop(f"the supervising process (pid {node.parent.pid}) is gone")
     t_end = time.monotonic() + RUN_DOWN_WALL
     while time.monotonic() < t_end and node.rig.state().airspeed > 0.004:
-        node.publish_chunk(0.05)
+        node.interlock.advance(0.1)
+        if node.pub_clock is not None:
+            node.pub_clock.publish(Clock(clock=to_time(node.origin + node.rig.time)))
+        node.publish_state()
     node.publish_state()
+    node.safety.after_step()
     node.get_logger().error(
         f"supervisor gone: tunnel at {node.rig.state().airspeed:.2f} m/s; the twin stops"
     )
