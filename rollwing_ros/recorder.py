@@ -2,8 +2,12 @@
 ``python -m rollwing_ros.recorder --output bags/NAME [--topics /a /b ...]``.
 
 Lossless: raw subscriptions drained without the executor, QoS matched to the publishers, losses
-counted from sequence numbers; SIGINT or SIGTERM finalises the bag. While it runs it reports what
-is in the bag on /diagnostics (status ``rollwing_recorder``). See rollwing_ros.ros.recorder.
+counted from sequence numbers; SIGINT or SIGTERM finalises the bag. Crash safe: a SIGKILL loses at
+most the open chunk (--max-chunk-duration of log time), and metadata.yaml says what the closed
+chunks hold. While it runs it reports what is in the bag on /diagnostics (status
+``rollwing_recorder``). Exit codes: 0 stopped by SIGINT or --duration; 143 stopped by SIGTERM (the
+bag finalised too); 2 an output that exists or a bad option. A bag left by a killed recorder:
+``python -m rollwing_ros.bag info|reindex|recover``. See rollwing_ros.ros.recorder.
 """
 
 from __future__ import annotations
@@ -32,8 +36,43 @@ def main(argv: list[str] | None = None) -> int:
         default=0.0,
         help="stop after this many seconds (0: until signalled)",
     )
+    ap.add_argument(
+        "--max-chunk-duration",
+        type=float,
+        default=0.5,
+        metavar="S",
+        help="close a chunk (to disk, with metadata.yaml) after this many seconds of log time: "
+        "the most a SIGKILL can lose (default 0.5)",
+    )
+    ap.add_argument(
+        "--max-bag-size",
+        type=int,
+        default=0,
+        metavar="BYTES",
+        help="start the next file (_1.mcap, ...) when one reaches this size (0: no splitting)",
+    )
+    ap.add_argument(
+        "--max-bag-duration",
+        type=float,
+        default=0.0,
+        metavar="S",
+        help="start the next file when one spans this many seconds (0: no splitting)",
+    )
+    ap.add_argument(
+        "--fsync", action="store_true", help="ask the disk to keep every closed chunk (power loss)"
+    )
     args, ros_args = ap.parse_known_args(argv if argv is not None else sys.argv[1:])
-    return record(args.output, args.topics, args.compression, args.duration, ros_args)
+    return record(
+        args.output,
+        args.topics,
+        args.compression,
+        args.duration,
+        ros_args,
+        args.max_chunk_duration,
+        args.max_bag_size,
+        args.max_bag_duration,
+        args.fsync,
+    )
 
 
 if __name__ == "__main__":

@@ -3,7 +3,10 @@
 Like ``ros2 bag play``: --rate (time scale), --loop, --topics (a selection), --clock [HZ]
 (publish /clock from the bag's time), --wait-for-subscribers S. The QoS of each topic is restored
 from the bag's offered_qos_profiles; messages go out as the recorded CDR bytes, timed by their
-log_time (reception time), as rosbag2 does. See rollwing_ros.ros.replayer.
+log_time (reception time), as rosbag2 does. A damaged, truncated or empty bag plays what is
+intact and says on stderr what was skipped. Exit codes: 0 everything played; 1 something was
+skipped (or nothing could be played); 2 no such bag or a bad option. See
+rollwing_ros.ros.replayer.
 """
 
 from __future__ import annotations

@@ -9,10 +9,21 @@ received ("lost", in metadata.yaml's custom_data; "n/a" on a topic with more tha
 since rclpy does not say which publisher a sequence number is from). SIGINT or SIGTERM finalises
 the bag.
 
-While it runs it reports on /diagnostics (diagnostic_msgs/DiagnosticArray, twice a second) a status
-named ``rollwing_recorder`` whose values are the bag path and, per topic, ``received <topic>`` and
-``lost <topic>``: so a test script can confirm that a message is in the bag before it stops the
-publisher (the experiment does this for the latched sweep result).
+Crash safe (rollwing_ros.bag.writer): a chunk is closed and pushed to the operating system at
+least every ``max_chunk_duration`` s (default 0.5 s), and metadata.yaml is rewritten atomically as
+each closes, so a SIGKILL loses at most the open chunk. Splitting: ``max_bag_size`` (bytes) and
+``max_bag_duration`` (s), as rosbag2 names them.
+
+While it runs it reports on /diagnostics (diagnostic_msgs/DiagnosticArray, after every closed
+chunk and at least twice a second) a status named ``rollwing_recorder`` whose values are the bag
+path and, per topic, ``received <topic>`` (messages in closed chunks: what it reports is in the
+file), ``pending <topic>`` (received, in the open chunk) and ``lost <topic>``: so a test script can
+confirm that a message is in the bag before it stops the publisher (the experiment does this for
+the latched sweep result).
+
+Exit codes: 0 when stopped by SIGINT or its duration; 128 + 15 when stopped by SIGTERM (the bag is
+finalised either way: the code tells its supervisor that someone else stopped it); 2 for an
+output that exists or a bad option.
 """
 
 from __future__ import annotations
@@ -98,13 +109,19 @@ class Recorder:
         """What is in the bag so far, per topic (see the module docstring)."""
         values = [KeyValue(key="bag", value=str(self.writer.dir))]
         for info in self.writer.topics.values():
-            values.append(KeyValue(key=f"received {info.name}", value=str(info.count)))
+            values.append(KeyValue(key=f"received {info.name}", value=str(info.flushed)))
+            values.append(
+                KeyValue(key=f"pending {info.name}", value=str(info.count - info.flushed))
+            )
             values.append(KeyValue(key=f"lost {info.name}", value=lost_text(info)))
         lost = counted_losses(self.writer.topics.values())
         st = DiagnosticStatus(
             level=DiagnosticStatus.WARN if lost else DiagnosticStatus.OK,
             name="rollwing_recorder",
-            message=f"{self.received} messages on {len(self.writer.topics)} topics, {lost} lost",
+            message=(
+                f"{sum(t.flushed for t in self.writer.topics.values())} messages on "
+                f"{len(self.writer.topics)} topics in the bag, {lost} lost"
+            ),
             hardware_id=str(self.writer.dir),
             values=values,
         )
@@ -126,8 +143,9 @@ def counted_losses(infos: Any) -> int:
 
 
 def recorded_count(msg: DiagnosticArray, topic: str) -> int | None:
-    """From a /diagnostics message: how many messages of ``topic`` the recorder has written, or None
-    if the message is not the recorder's or the topic is not (yet) recorded."""
+    """From a /diagnostics message: how many messages of ``topic`` the recorder has in closed
+    chunks of its bag, or None if the message is not the recorder's or the topic is not (yet)
+    recorded."""
     for st in msg.status:
         if st.name != "rollwing_recorder":
             continue
@@ -149,13 +167,18 @@ def record(
     compression: str = "zstd",
     duration: float = 0.0,
     ros_args: list[str] | None = None,
+    max_chunk_duration: float = 0.5,
+    max_bag_size: int = 0,
+    max_bag_duration: float = 0.0,
+    fsync: bool = False,
 ) -> int:
     """Record until SIGINT/SIGTERM (or ``duration`` s); the bag is finalised either way.
-    Returns the exit code (2: the output exists)."""
-    stop = {"flag": False}
+    Returns the exit code (see the module docstring)."""
+    stop = {"flag": False, "signal": 0}
 
-    def on_signal(_sig: int, _frame: Any) -> None:
+    def on_signal(sig: int, _frame: Any) -> None:
         stop["flag"] = True
+        stop["signal"] = sig
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
@@ -165,14 +188,23 @@ def record(
     rclpy.init(args=["recorder", *(ros_args or [])], signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("rollwing_recorder")
     try:
-        writer = BagWriter(output, compression=compression)
-    except FileExistsError as err:
+        writer = BagWriter(
+            output,
+            compression=compression,
+            max_chunk_duration=max_chunk_duration,
+            max_bag_size=max_bag_size,
+            max_bag_duration=max_bag_duration,
+            fsync=fsync,
+        )
+    except (FileExistsError, ValueError) as err:
         print(f"rollwing_recorder: {err}", file=sys.stderr)
+        node.destroy_node()
+        rclpy.try_shutdown()
         return 2
     rec = Recorder(node, writer, topics)
     pub_status = node.create_publisher(DiagnosticArray, "diagnostics", 10)
     t_end = time.monotonic() + duration if duration > 0 else float("inf")
-    next_discover = next_flush = next_status = 0.0
+    next_discover = next_status = 0.0
     parent = ParentWatch()
     linger_end = last_message = 0.0
     try:
@@ -192,10 +224,8 @@ def record(
                 linger_end, last_message = now + LINGER, now
             if linger_end and (now > linger_end or now - last_message > LINGER_QUIET):
                 break
-            if now >= next_flush:
-                writer.flush()
-                next_flush = now + 0.5
-            if now >= next_status:
+            # a chunk closes on time even when the topics fall quiet; the status follows each one
+            if writer.tick(now_ns()) or now >= next_status:
                 pub_status.publish(rec.status())
                 next_status = now + 0.5
         rec.drain()
@@ -209,6 +239,9 @@ def record(
             f"bag {writer.dir}: {sum(t.count for t in writer.topics.values())} messages on "
             f"{len(writer.topics)} topics, {lost} lost"
         )
+        if stop["signal"]:
+            name = signal.Signals(stop["signal"]).name
+            node.get_logger().info(f"stopped by {name}: the bag is finalised")
         node.destroy_node()
         rclpy.try_shutdown()
-    return 0
+    return 128 + signal.SIGTERM if stop["signal"] == signal.SIGTERM else 0

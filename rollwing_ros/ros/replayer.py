@@ -4,6 +4,10 @@ Like ``ros2 bag play``: --rate (time scale), --loop, --topics (a selection), --c
 (publish /clock from the bag's time), --start-paused-for S (wait for subscribers). The QoS of
 each topic is restored from the bag's offered_qos_profiles; messages go out as the recorded CDR
 bytes. Timing follows the recorded log_time (reception time), as rosbag2 does.
+
+A damaged, truncated or empty bag plays what is intact (rollwing_ros.bag.salvage): every file of a
+split bag, every chunk but the damaged ones. What was skipped is said on stderr, and the exit code
+is then 1; never a traceback.
 """
 
 from __future__ import annotations
@@ -14,12 +18,12 @@ import time
 from typing import Any
 
 import rclpy
-from mcap.reader import make_reader
 from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
-from rollwing_ros.bag.reader import BagError, mcap_file
+from rollwing_ros.bag.reader import BagError, mcap_files
+from rollwing_ros.bag.salvage import scan_bag
 from rollwing_ros.interfaces.qos import offered, parse_profiles
 from rollwing_ros.interfaces.stamps import ns_to_time
 from rollwing_ros.interfaces.types import message_class
@@ -42,71 +46,82 @@ def play(
     wait_for_subscribers: float = 0.0,
     ros_args: list[str] | None = None,
 ) -> int:
-    """Publish ``bag`` back (see the module docstring); returns the exit code."""
-    if not rate > 0.0:
-        print("replay: --rate must be positive", file=sys.stderr)
+    """Publish ``bag`` back (see the module docstring); returns the exit code: 0 all played, 1
+    something was skipped (damaged or truncated bytes, an unknown type: each said on stderr), 2 no
+    bag or a bad option."""
+    if not (rate > 0.0 and rate < float("inf")):
+        print("replay: --rate must be a positive number", file=sys.stderr)
         return 2
     try:
-        path = mcap_file(bag)
+        mcap_files(bag)
     except BagError as err:
         print(f"replay: {err}", file=sys.stderr)
         return 2
     refused = check_security("replay")
     if refused is not None:
         return refused
+    scans = list(scan_bag(bag))
+    skipped = [line for sc in scans for line in sc.problems()]
     stop = {"flag": False}
     signal.signal(signal.SIGINT, lambda *_: stop.update(flag=True))
     signal.signal(signal.SIGTERM, lambda *_: stop.update(flag=True))
     rclpy.init(args=["replay", *(ros_args or [])], signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("rollwing_replay")
     try:
-        with open(path, "rb") as f:
-            reader = make_reader(f)
-            summary = reader.get_summary()
-            if summary is None:
-                print(f"replay: {path}: no summary (truncated bag?); cannot seek", file=sys.stderr)
-                return 2
-            pubs: dict[int, Any] = {}
-            for cid, ch in summary.channels.items():
-                if topics and ch.topic not in topics:
+        pubs: dict[str, Any] = {}
+        plan: list[tuple[int, str, bytes]] = []
+        for sc in scans:
+            for ch in sc.channels.values():
+                if (topics and ch.topic not in topics) or ch.topic in pubs:
                     continue
-                schema = summary.schemas[ch.schema_id]
-                pubs[cid] = node.create_publisher(
-                    message_class(schema.name), ch.topic, restored_qos(ch.metadata)
-                )
-            clock_pub = node.create_publisher(Clock, "/clock", 10) if clock > 0 else None
-            deadline = time.monotonic() + wait_for_subscribers
-            while time.monotonic() < deadline and not all(
-                p.get_subscription_count() for p in pubs.values()
-            ):
-                time.sleep(0.02)
-            sent = 0
-            while not stop["flag"]:
-                wall0 = None
-                bag0 = 0
-                next_clock = 0.0
-                for _schema, channel, message in reader.iter_messages(log_time_order=True):
-                    if stop["flag"]:
-                        break
-                    pub = pubs.get(channel.id)
-                    if pub is None:
-                        continue
-                    if wall0 is None:
-                        wall0, bag0 = time.monotonic(), message.log_time
-                    if duration > 0.0 and message.log_time - bag0 > duration * 1e9:
-                        break
-                    target = wall0 + (message.log_time - bag0) * 1e-9 / rate
-                    delay = target - time.monotonic()
-                    if delay > 0.0:
-                        time.sleep(delay)
-                    if clock_pub is not None and time.monotonic() >= next_clock:
-                        clock_pub.publish(Clock(clock=ns_to_time(message.log_time)))
-                        next_clock = time.monotonic() + 1.0 / clock
-                    pub.publish(message.data)
-                    sent += 1
-                if not loop:
+                schema = sc.schemas.get(ch.schema_id)
+                try:
+                    cls = message_class(schema.name if schema else "")
+                except (ImportError, AttributeError, ValueError) as err:
+                    skipped.append(f"{ch.topic}: not played, its type is unknown here ({err})")
+                    pubs[ch.topic] = None
+                    continue
+                pubs[ch.topic] = node.create_publisher(cls, ch.topic, restored_qos(ch.metadata))
+            plan += sorted(
+                (m.log_time, sc.channels[m.channel_id].topic, m.data)
+                for m in sc.messages
+                if pubs.get(sc.channels[m.channel_id].topic) is not None
+            )
+        for line in skipped:
+            print(f"replay: skipped: {line}", file=sys.stderr)
+        if not plan:
+            print(f"replay: nothing to play in {bag}", file=sys.stderr)
+            return 1
+        live = [p for p in pubs.values() if p is not None]
+        clock_pub = node.create_publisher(Clock, "/clock", 10) if clock > 0 else None
+        deadline = time.monotonic() + wait_for_subscribers
+        while time.monotonic() < deadline and not all(p.get_subscription_count() for p in live):
+            time.sleep(0.02)
+        sent = 0
+        bag0 = plan[0][0]
+        while not stop["flag"]:
+            wall0 = time.monotonic()
+            next_clock = 0.0
+            for log_time, topic, data in plan:
+                if stop["flag"] or (duration > 0.0 and log_time - bag0 > duration * 1e9):
                     break
-            node.get_logger().info(f"replayed {sent} messages from {path}")
+                delay = wall0 + (log_time - bag0) * 1e-9 / rate - time.monotonic()
+                if delay > 0.0:
+                    time.sleep(delay)
+                if clock_pub is not None and time.monotonic() >= next_clock:
+                    clock_pub.publish(Clock(clock=ns_to_time(log_time)))
+                    next_clock = time.monotonic() + 1.0 / clock
+                pubs[topic].publish(data)
+                sent += 1
+            if not loop:
+                break
+        node.get_logger().info(f"replayed {sent} messages from {bag}")
+        if skipped:
+            print(
+                f"replay: played {sent} messages; {len(skipped)} problems (above): exit 1",
+                file=sys.stderr,
+            )
+            return 1
     finally:
         node.destroy_node()
         rclpy.try_shutdown()

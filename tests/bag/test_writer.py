@@ -103,3 +103,72 @@ def test_a_bag_directory_is_never_overwritten(tmp_path: Path) -> None:
     (tmp_path / "taken" / "x").write_text("")
     with pytest.raises(FileExistsError, match="not empty"):
         BagWriter(tmp_path / "taken")
+
+
+def _note(k: int) -> bytes:
+    return bytes(serialize_message(String(data=f"n{k}")))
+
+
+def test_chunks_close_on_log_time_and_report_only_what_is_closed(tmp_path: Path) -> None:
+    """A chunk closes after max_chunk_duration of log time; ``flushed`` counts only closed chunks,
+    and metadata.yaml (rewritten at each close) says what they hold."""
+    w = BagWriter(tmp_path / "timed", max_chunk_duration=0.5)
+    info = w.add_topic("/note", "std_msgs/msg/String", [profile_dict("reliable", "volatile")])
+    for k in range(10):  # 10 messages 0.1 s apart
+        w.write(info, _note(k), 1_000_000_000 + k * 100_000_000, 0)
+    # closed at the 6th message (0.5 s after the first) and not since
+    assert (info.count, info.flushed) == (10, 5)
+    meta = yaml.safe_load((tmp_path / "timed" / "metadata.yaml").read_text())
+    assert meta["rosbag2_bagfile_information"]["message_count"] == 5
+    assert not w.tick(1_000_000_000 + 900_000_000)  # the open chunk began at 0.5 s
+    assert w.tick(1_000_000_000 + 1_000_000_000)  # ... and holds 0.5 s by 1.0 s
+    assert info.flushed == 10
+    w.close()
+
+
+def test_a_bag_splits_into_complete_files_listed_in_metadata(tmp_path: Path) -> None:
+    from mcap.reader import make_reader
+    from rosbags.highlevel import AnyReader
+
+    with BagWriter(tmp_path / "split", max_bag_duration=1.0) as w:
+        info = w.add_topic("/note", "std_msgs/msg/String", [profile_dict("reliable", "volatile")])
+        for k in range(25):  # 2.4 s of log time: three files of 1 s
+            w.write(info, _note(k), 1_000_000_000 + k * 100_000_000, 0)
+    meta = yaml.safe_load((tmp_path / "split" / "metadata.yaml").read_text())
+    bag = meta["rosbag2_bagfile_information"]
+    assert bag["relative_file_paths"] == ["split_0.mcap", "split_1.mcap", "split_2.mcap"]
+    assert [f["message_count"] for f in bag["files"]] == [10, 10, 5]
+    assert bag["message_count"] == 25
+    for f in bag["relative_file_paths"]:  # each file complete: summary, statistics
+        with open(tmp_path / "split" / f, "rb") as fh:
+            assert make_reader(fh).get_summary().statistics.message_count > 0
+    with AnyReader([tmp_path / "split"]) as r:
+        got = [r.deserialize(raw, c.msgtype).data for c, _, raw in r.messages()]
+    assert got == [f"n{k}" for k in range(25)]
+
+
+def test_split_by_size(tmp_path: Path) -> None:
+    with BagWriter(tmp_path / "big", max_bag_size=2000, max_chunk_duration=0.0) as w:
+        info = w.add_topic("/note", "std_msgs/msg/String", [profile_dict("reliable", "volatile")])
+        for k in range(200):
+            w.write(info, _note(k), 1_000_000_000 + k, 0)
+    files = sorted((tmp_path / "big").glob("*.mcap"))
+    assert len(files) > 2
+    from rollwing_ros.bag.reader import read_bag
+
+    got = [m.data for _, m in read_bag(tmp_path / "big").topic("/note")]
+    assert got == [f"n{k}" for k in range(200)]
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"max_chunk_duration": -1.0}, "max_chunk_duration"),
+        ({"max_bag_size": -5}, "max_bag_size"),
+        ({"max_bag_duration": float("nan")}, "max_bag_duration"),
+        ({"compression": "gzip"}, "compression"),
+    ],
+)
+def test_bad_writer_options_are_refused(tmp_path: Path, kwargs: dict, match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        BagWriter(tmp_path / "bad", **kwargs)

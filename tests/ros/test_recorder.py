@@ -5,7 +5,10 @@ from __future__ import annotations
 import os
 import signal
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -81,24 +84,154 @@ def test_nothing_lost_at_1khz_for_60_s_of_sim_time(tmp_path: Path) -> None:
     )
 
 
-def test_sigkill_leaves_completed_chunks_readable(tmp_path: Path) -> None:
+@contextmanager
+def _recording(tmp_path: Path, name: str) -> Iterator[tuple[Graph, NodeProcess, Path, Any]]:
+    """A twin running as fast as it can (reliable sensors, as the experiment runs it) and a
+    recorder of everything; yields (graph, recorder process, bag, reported counts by topic)."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.qos import QoSProfile
+    from rollwing_msgs.msg import TunnelCommand
+
     domain = fresh_domain_id()
-    bag = tmp_path / "killed"
+    bag = tmp_path / name
     sim = NodeProcess(
-        NodeSpec("rollwing_ros.sim_node", parameters={"own_clock": True, "time_scale": 5.0}),
+        twin({"safety.command_timeout": 0.0, "time_scale": 0.0}),
         domain_id=domain,
+        log_path=str(tmp_path / "sim.log"),
     ).start()
-    rec = NodeProcess(recorder(bag), domain_id=domain).start()
+    rec = NodeProcess(recorder(bag), domain_id=domain, log_path=str(tmp_path / "rec.log")).start()
     try:
-        time.sleep(6.0)
+        with Graph(domain) as g:
+            diag = g.collect(DiagnosticArray, "/diagnostics", QoSProfile(depth=100))
+            reported = _reported(diag)
+            assert g.spin_until(lambda: reported().get("/r30a", 0) > 0, 30.0), rec.log()
+            g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=15.0))
+            yield g, rec, bag, reported
+    finally:
+        sim.stop()
+        rec.stop()
+
+
+def _reported(diag: list[Any]) -> Any:
+
+    def reported() -> dict[str, int]:
+        """What the recorder last said is in its bag, by topic."""
+        out: dict[str, int] = {}
+        for m in diag:
+            for st in m.status:
+                if st.name == "rollwing_recorder":
+                    for kv in st.values:
+                        if kv.key.startswith("received "):
+                            out[kv.key[9:]] = max(out.get(kv.key[9:], 0), int(kv.value))
+        return out
+
+    return reported
+
+
+@pytest.mark.parametrize("seed", [11, 12, 13])
+def test_sigkill_at_a_random_moment_loses_nothing_reported(tmp_path: Path, seed: int) -> None:
+    """SIGKILL the recorder at a random moment: every message it reported as received is in the
+    recovered bag, metadata.yaml is within one chunk of it, and rosbags and mcap read it."""
+    import random
+
+    from mcap.reader import make_reader
+    from rosbags.highlevel import AnyReader
+
+    from rollwing_ros.bag.__main__ import main as bag_tool
+    from rollwing_ros.bag.salvage import scan
+
+    with _recording(tmp_path, "killed") as (g, rec, bag, reported):
+        g.spin_for(random.Random(seed).uniform(1.0, 6.0))
+        said = reported()
         assert rec.proc is not None
         os.kill(rec.proc.pid, signal.SIGKILL)
         rec.proc.wait()
+    out = tmp_path / "recovered"
+    assert bag_tool(["recover", str(bag), str(out)]) == 1  # the open chunk was cut off
+    got = {t: len(v) for t, v in read_bag(out).messages.items()}
+    short = {t: (n, got.get(t, 0)) for t, n in said.items() if got.get(t, 0) < n}
+    assert not short, f"reported, then lost (reported, recovered): {short}"
+    killed = scan(bag / "killed_0.mcap")
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    total = sum(got.values())
+    assert total == len(killed.messages)
+    assert 0 <= total - meta["message_count"] <= max(killed.chunk_messages)
+    with AnyReader([out]) as r:
+        assert sum(c.msgcount for c in r.connections) == total
+    with open(out / "recovered_0.mcap", "rb") as f:
+        assert sum(1 for _ in make_reader(f).iter_messages()) == total
+    print(
+        f"\nseed {seed}: reported {said.get('/r30a')} /r30a before the kill, recovered "
+        f"{got.get('/r30a')}; metadata.yaml {meta['message_count']} of {total} messages "
+        f"(chunks of at most {max(killed.chunk_messages)})"
+    )
+
+
+def test_sigterm_finalises_the_bag_and_says_so(tmp_path: Path) -> None:
+    from mcap.reader import make_reader
+
+    from rollwing_ros.bag.salvage import scan
+
+    with _recording(tmp_path, "terminated") as (g, rec, bag, _reported_counts):
+        g.spin_for(2.0)
+        assert rec.proc is not None
+        rec.proc.send_signal(signal.SIGTERM)
+        assert rec.proc.wait(timeout=20) == 128 + signal.SIGTERM
+    sc = scan(bag / "terminated_0.mcap")
+    assert sc.intact
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["message_count"] == len(sc.messages) > 1000
+    assert int(meta["custom_data"]["rollwing.received/r30a"]) == sum(
+        1 for m in sc.messages if sc.topic_of(m) == "/r30a"
+    )
+    with open(bag / "terminated_0.mcap", "rb") as f:
+        assert make_reader(f).get_summary() is not None
+    assert "stopped by SIGTERM" in rec.log()
+
+
+def test_recorder_splits_files_as_rosbag2_names_it(tmp_path: Path) -> None:
+    from rosbags.highlevel import AnyReader
+
+    domain = fresh_domain_id()
+    bag = tmp_path / "split"
+    sim = NodeProcess(
+        twin({"safety.command_timeout": 0.0, "time_scale": 1.0}), domain_id=domain
+    ).start()
+    rec = NodeProcess(
+        NodeSpec(
+            "rollwing_ros.recorder",
+            arguments=("--output", str(bag), "--max-bag-duration", "1.5"),
+        ),
+        domain_id=domain,
+        log_path=str(tmp_path / "rec.log"),
+    ).start()
+    try:
+        time.sleep(8.0)
     finally:
+        rec.stop()
         sim.stop()
-    data = read_bag(bag, ["/r30a"])
-    assert data.problems and "summary" in data.problems[0].problem
-    assert len(data.topic("/r30a")) > 1000
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    files = meta["relative_file_paths"]
+    assert len(files) >= 2 and files[0] == "split_0.mcap", rec.log()
+    assert sum(f["message_count"] for f in meta["files"]) == meta["message_count"]
+    with AnyReader([bag]) as r:
+        assert sum(c.msgcount for c in r.connections) == meta["message_count"]
+    assert not read_bag(bag).problems
+
+
+def test_bad_recorder_options_exit_2(tmp_path: Path) -> None:
+    rec = NodeProcess(
+        NodeSpec(
+            "rollwing_ros.recorder",
+            arguments=("--output", str(tmp_path / "x"), "--max-bag-size", "-3"),
+        ),
+        domain_id=fresh_domain_id(),
+        log_path=str(tmp_path / "rec.log"),
+    ).start()
+    assert rec.proc is not None
+    assert rec.proc.wait(timeout=30) == 2
+    assert "max_bag_size must be finite and >= 0" in rec.log()
+    assert "Traceback" not in rec.log()
 
 
 def test_recorder_reports_what_is_in_the_bag_on_diagnostics(tmp_path: Path) -> None:

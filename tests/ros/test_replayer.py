@@ -76,3 +76,92 @@ def test_replay_gives_same_messages_in_order_with_timing_and_qos(tmp_path: Path)
     assert arr[-1] == pytest.approx(span, rel=0.05)
     assert np.percentile(np.abs(arr - rec_t), 95) < 0.05 * span
     assert latched == []  # /sweep/result lies beyond the first 6 s of the bag
+
+
+def _damaged(tmp_path: Path, how: str) -> Path:
+    """A copy of the reference bag, damaged: 4 KB of random bytes in a chunk a third of the way
+    in, truncated at half its length, or empty."""
+    import random
+    import shutil
+
+    from mcap.reader import make_reader
+
+    bag = tmp_path / how
+    shutil.copytree(REF, bag)
+    f = bag / f"{REF.name}_0.mcap"
+    data = bytearray(f.read_bytes())
+    if how == "damaged":
+        with open(f, "rb") as fh:
+            chunks = make_reader(fh).get_summary().chunk_indexes
+        at = chunks[len(chunks) // 3].chunk_start_offset + 500
+        data[at : at + 4096] = random.Random(3).randbytes(4096)
+    elif how == "truncated":
+        data = data[: len(data) // 2]
+    else:
+        data = bytearray()
+    f.write_bytes(bytes(data))
+    return bag
+
+
+@pytest.mark.parametrize("how", ["damaged", "truncated", "empty"])
+def test_a_damaged_bag_plays_what_is_intact_and_says_what_was_skipped(
+    tmp_path: Path, how: str
+) -> None:
+    """No traceback: the intact /sweep/status messages are played (from after the damage too),
+    the skipped bytes are named, and the exit code is 1."""
+    from rclpy.qos import QoSProfile
+    from rollwing_msgs.msg import SweepStatus
+
+    from rollwing_ros.bag.salvage import scan_bag
+
+    bag = _damaged(tmp_path, how)
+    (sc,) = list(scan_bag(bag))
+    expected = sum(1 for m in sc.messages if sc.topic_of(m) == "/sweep/status")
+    domain = fresh_domain_id()
+    with Graph(domain) as g:
+        got = g.collect(SweepStatus, "/sweep/status", QoSProfile(depth=1000))
+        play = NodeProcess(
+            NodeSpec(
+                "rollwing_ros.replay",
+                arguments=(
+                    str(bag),
+                    "--topics",
+                    "/sweep/status",
+                    "--rate",
+                    "50",
+                    "--wait-for-subscribers",
+                    "10",
+                ),
+            ),
+            domain_id=domain,
+            log_path=str(tmp_path / "replay.log"),
+        ).start()
+        try:
+            assert play.proc is not None
+            deadline = time.monotonic() + 60.0
+            while play.alive() and time.monotonic() < deadline:
+                g.spin_for(0.1)
+            g.spin_for(0.5)
+            code = play.proc.wait(timeout=5)
+        finally:
+            play.stop()
+    log = play.log()
+    assert code == 1, log
+    assert "Traceback" not in log
+    assert "skipped" in log or "nothing to play" in log
+    assert len(got) == expected
+    if how == "damaged":  # every chunk but one: most of the statuses, the last ones included
+        assert expected > 100 and got[-1].phase == "done"
+    if how == "empty":
+        assert "nothing to play" in log and "the file is empty" in log
+
+
+def test_replay_of_no_bag_exits_2(tmp_path: Path) -> None:
+    play = NodeProcess(
+        NodeSpec("rollwing_ros.replay", arguments=(str(tmp_path / "nope"),)),
+        domain_id=fresh_domain_id(),
+        log_path=str(tmp_path / "replay.log"),
+    ).start()
+    assert play.proc is not None
+    assert play.proc.wait(timeout=30) == 2
+    assert "no such bag" in play.log() and "Traceback" not in play.log()
