@@ -8,8 +8,13 @@ It then computes start, stop, friction-band and reversal speeds (rollwing_ros.sw
 sets them beside the sweep result recorded in the bag and the paper's printed speeds, and draws
 roll rate against U in the manner of Figs. 10-17 with the model's steady curves with and without
 friction. Writes comparison.png, comparison.md and comparison.json in --out (default: the first
-bag's directory). A truncated or corrupted bag is reported, and what could be read is used.
-The work is done by rollwing_ros.analysis.
+bag's directory). A truncated or corrupted bag is reported, and every intact chunk is used.
+
+A sweep that is not whole (no sweep result, a failed sweep, fewer steady points than its profile
+has) is said to be incomplete in the output, the table ("incomplete" lines) and the JSON
+("complete": false, "incomplete": [reasons]). Exit codes: 0 every bag complete; 1 a bag
+incomplete (unless --accept-partial) or with no steady points at all. The work is done by
+rollwing_ros.analysis.
 """
 
 from __future__ import annotations
@@ -33,6 +38,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--window", type=float, default=1.0, help="averaging window before each setpoint change, s"
     )
+    ap.add_argument(
+        "--accept-partial",
+        action="store_true",
+        help="exit 0 for an incomplete sweep too (it is still marked incomplete)",
+    )
     args = ap.parse_args(argv)
     results = [analyse(b, args.window, paper.EXPERIMENT) for b in args.bags]
     out = args.out or (
@@ -43,8 +53,13 @@ def main(argv: list[str] | None = None) -> int:
         for prob in res["problems"]:
             print(f"compare: {prob}", file=sys.stderr)
         print(f"{res['bag']}: {len(res['points'])} steady points; extracted {res.get('extracted')}")
+        for why in res["incomplete"]:
+            print(f"compare: {res['bag']}: INCOMPLETE: {why}", file=sys.stderr)
     print(f"wrote {out / 'comparison.png'}, {out / 'comparison.md'}, {out / 'comparison.json'}")
-    return 0 if any(r["points"] for r in results) else 1
+    if not any(r["points"] for r in results):
+        return 1
+    incomplete = [r for r in results if not r["complete"]]
+    return 1 if incomplete and not args.accept_partial else 0
 
 
 if __name__ == "__main__":

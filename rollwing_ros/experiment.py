@@ -20,21 +20,11 @@ from pathlib import Path
 
 from rollwing_ros.analysis.report import analyse, write
 from rollwing_ros.ros.experiment import ExperimentFailed, run
+from rollwing_ros.ros.launch import parse_assignments
 from rollwing_ros.sweep.profile import ProfileError, load_profile
 from rollwing_ros.validation import paper
 
 REPO = Path(__file__).resolve().parent.parent
-
-
-def parse_assignments(items: list[str]) -> dict[str, str]:
-    """``NAME:=VALUE`` strings as a parameter dict (the value as written: ROS parses it)."""
-    out = {}
-    for item in items:
-        name, sep, value = item.partition(":=")
-        if not sep or not name:
-            raise ValueError(f"{item!r}: expected NAME:=VALUE")
-        out[name] = value
-    return out
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -112,7 +102,9 @@ def main(argv: list[str] | None = None) -> int:
         f"(paper {p.get('stop_speed')}), friction band rising {ex['friction_band_rising']}, "
         f"falling {ex['friction_band_falling']} (paper theory {p.get('friction_band')})"
     )
-    return 0 if res["points"] else 1
+    for why in res["incomplete"]:
+        print(f"experiment: the sweep is INCOMPLETE: {why}", file=sys.stderr)
+    return 0 if res["points"] and res["complete"] else 1
 
 
 if __name__ == "__main__":

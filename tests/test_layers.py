@@ -58,7 +58,9 @@ def test_no_rclpy_below_the_ros_adapters(layer: str) -> None:
 
 
 def test_top_level_modules_are_commands() -> None:
-    for f in PKG.glob("*.py"):
+    """Every module at the top is a command, and so is a library's ``__main__.py``
+    (``python -m rollwing_ros.bag``)."""
+    for f in [*PKG.glob("*.py"), *PKG.glob("*/__main__.py")]:
         if f.name == "__init__.py":
             continue
         text = f.read_text()

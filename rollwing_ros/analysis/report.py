@@ -11,10 +11,35 @@ from typing import Any
 from rollwing_ros.analysis.figure import draw
 from rollwing_ros.analysis.model_curves import gearing_check
 from rollwing_ros.analysis.steady_points import recorded_result, steady_points, summary_dict
-from rollwing_ros.bag.reader import BagError, read_bag
+from rollwing_ros.bag.reader import BagData, BagError, read_bag
 from rollwing_ros.sweep.summary import RISING, summarise
 
-TOPICS = ("/r30a", "/tunnel/state", "/sweep/result", "/gearing/schedule", "/wing/state")
+TOPICS = (
+    "/r30a",
+    "/tunnel/state",
+    "/sweep/result",
+    "/sweep/status",
+    "/gearing/schedule",
+    "/wing/state",
+)
+
+
+def incompleteness(data: BagData, points: int) -> list[str]:
+    """Why the recorded sweep is not whole (empty: it is): no sweep result, a failed sweep,
+    fewer steady points than the profile has (its point count is in every /sweep/status)."""
+    out = []
+    statuses = [m for _, m in data.topic("/sweep/status")]
+    failed = [m for m in statuses if m.phase == "failed"]
+    if failed:
+        out.append(f"the sweep failed: {getattr(failed[-1], 'reason', '') or 'no reason given'}")
+    if not data.topic("/sweep/result"):
+        out.append("no sweep result in the bag (the sweep did not finish)")
+    expected = max((m.point_count for m in statuses), default=0)
+    if not statuses:
+        out.append("no sweep status in the bag: the profile's points are unknown")
+    elif points < expected:
+        out.append(f"{points} steady points of the profile's {expected}")
+    return out
 
 
 def analyse(
@@ -28,11 +53,20 @@ def analyse(
     try:
         data = read_bag(path, TOPICS)
     except BagError as err:
-        return {"bag": path, "problems": [str(err)], "points": []}
+        return {
+            "bag": path,
+            "problems": [str(err)],
+            "points": [],
+            "complete": False,
+            "incomplete": [str(err)],
+        }
     pts = steady_points(data, window)
     rec = recorded_result(data)
+    missing = incompleteness(data, len(pts))
     out: dict[str, Any] = {
         "bag": path,
+        "complete": not missing,
+        "incomplete": missing,
         "problems": [f"{p.path}: {p.problem}" for p in data.problems],
         "messages": {k: len(v) for k, v in data.messages.items()},
         "recorded_result": rec,
@@ -64,6 +98,8 @@ def markdown(results: list[dict[str, Any]]) -> str:
         lines += [f"## {res['bag']}", ""]
         for prob in res["problems"]:
             lines.append(f"- **problem**: {prob}")
+        for why in res.get("incomplete", []):
+            lines.append(f"- **incomplete**: {why}")
         if not res["points"]:
             lines += ["No steady points could be extracted.", ""]
             continue

@@ -11,6 +11,7 @@ fails, the others are stopped and the failure is reported with its log.
 from __future__ import annotations
 
 import os
+import signal
 import time
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -24,6 +25,7 @@ from rollwing_ros.ros.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.launch import NodeProcess, NodeSpec
 from rollwing_ros.ros.recorder import recorded_count
 from rollwing_ros.ros.supervision import supervised_env
+from rollwing_ros.sweep.plan import require_runnable, rig_limits
 from rollwing_ros.sweep.profile import load_profile
 
 #: The twin as a recorded tunnel test runs it: owning the clock (sim time), starting in real time,
@@ -45,6 +47,26 @@ class ExperimentFailed(RuntimeError):
     """A process of the experiment failed; the message says which and why."""
 
 
+def exit_cause(code: int | None) -> str:
+    """What a process's exit code says about how it ended (a signal by its name)."""
+    if code is None:
+        return "is still running"
+    if code < 0:
+        return f"was killed by {_signal_name(-code)}"
+    if 128 < code < 128 + 65:
+        return f"was stopped by {_signal_name(code - 128)} (exit code {code})"
+    if code == 0:
+        return "exited (code 0) before the run was over"
+    return f"failed (exit code {code})"
+
+
+def _signal_name(num: int) -> str:
+    try:
+        return signal.Signals(num).name
+    except ValueError:
+        return f"signal {num}"
+
+
 def run(
     profile: str,
     bag_dir: Path,
@@ -62,6 +84,11 @@ def run(
     from rollwing_msgs.msg import SweepResult, SweepStatus
 
     prof = load_profile(profile)
+    # the plan against the rig it will run on (its configuration and these overrides), before
+    # anything starts: PlanError names the field, the value and the limit
+    overrides = {"r30a.sample_rate": r30a_rate, **(sim_params or {})}
+    config = (sim_params or {}).get("config")
+    require_runnable(prof, rig_limits(config, overrides), source=profile)
     domain = int(os.environ.get("ROLLWING_DOMAIN_ID", 0)) or fresh_domain_id()
     logs = bag_dir.parent / f".{bag_dir.name}_logs"
     logs.mkdir(parents=True, exist_ok=True)
@@ -78,7 +105,14 @@ def run(
         log_path=str(logs / "recorder.log"),
     )
     sweep = NodeProcess(
-        NodeSpec("rollwing_ros.sweep_node", parameters={"profile": profile}),
+        NodeSpec(
+            "rollwing_ros.sweep_node",
+            parameters={
+                "profile": profile,
+                "wait_for_recorder": "rollwing_recorder",
+                **({"rig_config": config} if config else {}),
+            },
+        ),
         domain_id=domain,
         env=supervised_env(),
         log_path=str(logs / "sweep.log"),
@@ -86,17 +120,25 @@ def run(
     procs = {"sim node": sim, "recorder": rec, "sweep controller": sweep}
     if gearing is not None:
         procs["gearing node"] = NodeProcess(
-            NodeSpec("rollwing_ros.gearing_node", parameters=gearing),
+            NodeSpec(
+                "rollwing_ros.gearing_node",
+                parameters={"wait_for_recorder": "rollwing_recorder", **gearing},
+            ),
             domain_id=domain,
             env=supervised_env(),
             log_path=str(logs / "gearing.log"),
         )
 
+    status: list[Any] = []
+
     def check() -> None:
+        failed = [s for s in status if s.phase == "failed"]
+        if failed:
+            raise ExperimentFailed(f"the sweep failed: {failed[-1].reason}")
         for name, p in procs.items():
             if p.proc is not None and not p.alive():
                 raise ExperimentFailed(
-                    f"the {name} exited with code {p.proc.returncode}:\n{p.log()[-2000:]}"
+                    f"the {name} {exit_cause(p.proc.returncode)}:\n{p.log()[-2000:]}"
                 )
 
     t0 = time.monotonic()

@@ -5,6 +5,8 @@ Claims the surfaces at the twin (/tunnel/claim), subscribes /tunnel/state (the m
 publishes /surfaces/command (each renewing the command's lease) from the schedule
 of rollwing_ros.aeroelastic.gearing through rollwing_ros.control.gearing_controller (hysteresis on
 switching, rate limits, safe hold on a NaN or stale airspeed), and /gearing/schedule latched.
+With ``wait_for_recorder:=NAME`` it sends no command until the node NAME (the recorder) is
+matched on its topics (rollwing_ros.ros.recorded), so the bag holds its first command.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
 from rollwing_ros.control.gearing_controller import GearingController, GearingSettings
 from rollwing_ros.interfaces.stamps import header_seconds
 from rollwing_ros.ros import qos
+from rollwing_ros.ros.recorded import recorder_matched
 from rollwing_ros.ros.runner import run_node
 
 PARAMS = {
@@ -47,6 +50,11 @@ PARAMS = {
     "config": ("experimental_rig", "rig configuration the schedule is computed for", None),
     "u_min": (3.0, "lowest airspeed of the schedule grid, m/s", (0.5, 200.0)),
     "u_max": (40.0, "highest airspeed of the schedule grid, m/s", (0.5, 200.0)),
+    "wait_for_recorder": (
+        "",
+        "send no command until this node (the recorder) is matched on our topics (empty: no wait)",
+        None,
+    ),
 }
 
 
@@ -87,6 +95,7 @@ class GearingNode(Node):
         self.sequence = 0
         self.wall_last = time.monotonic()
         self.holding = False
+        self.recorder = str(v["wait_for_recorder"])
         self.publish_schedule(sens, settings, cfg.chord)
         self.get_logger().info(
             f"gearing '{settings.mode}' within +-{math.degrees(settings.eta_te_max):.1f} / "
@@ -123,6 +132,10 @@ class GearingNode(Node):
 
     def on_tunnel(self, msg: TunnelState) -> None:
         self.wall_last = time.monotonic()
+        if self.recorder:
+            if not recorder_matched(self, (self.pub, self.pub_schedule), self.recorder):
+                return  # wait_for_recorder: no command before the bag can hold it
+            self.recorder = ""  # matched: no more graph queries
         t = header_seconds(msg)
         cmd = self.ctl.update(t, msg.airspeed)
         if cmd is None:

@@ -28,6 +28,18 @@ def render_value(value: Any) -> str:
     return str(value)
 
 
+def parse_assignments(items: list[str]) -> dict[str, str]:
+    """``NAME:=VALUE`` strings (as on a ros2 command line) as a parameter dict; the value as
+    written (ROS parses it). Raises ValueError for an item that is not an assignment."""
+    out = {}
+    for item in items:
+        name, sep, value = item.partition(":=")
+        if not sep or not name:
+            raise ValueError(f"{item!r}: expected NAME:=VALUE")
+        out[name] = value
+    return out
+
+
 def ros_args(
     parameters: Mapping[str, Any] | None = None,
     remappings: Mapping[str, str] | None = None,

@@ -8,6 +8,7 @@ from typing import TypeVar
 
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
+from rclpy.exceptions import NameValidationException, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
@@ -22,12 +23,14 @@ def run_node(
     name: str,
     argv: list[str] | None,
     errors: tuple[type[Exception], ...] = (ValueError,),
+    failures: tuple[type[Exception], ...] = (),
     loop: Callable[[N, SingleThreadedExecutor], None] | None = None,
 ) -> int:
     """Build the node with ``make`` and spin it (or run ``loop``) until SIGINT/SIGTERM.
 
     A configuration error (one of ``errors``, from building the node or from its loop) is printed
-    with the node's name and exits 2. SIGINT/SIGTERM stop cleanly, including when they shut the
+    with the node's name and exits 2; a failure of the node's work (one of ``failures``, raised
+    from a callback) exits 1 with its message. SIGINT/SIGTERM stop cleanly, including when they shut the
     context down under a publish. A node started by the experiment stops when the experiment is
     gone (rollwing_ros.ros.supervision); asking for SROS2, which the wheels cannot give, is said in
     one line (rollwing_ros.ros.security).
@@ -36,9 +39,10 @@ def run_node(
     if refused is not None:
         return refused
     rclpy.init(args=argv if argv is not None else sys.argv)
+    startup: tuple[type[Exception], ...] = (*errors, ParameterException, NameValidationException)
     try:
         node = make()
-    except errors as err:
+    except startup as err:
         print(f"{name}: {err}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
@@ -55,6 +59,9 @@ def run_node(
             loop(node, executor)
     except (KeyboardInterrupt, ExternalShutdownException, _Orphaned):
         pass
+    except failures as err:
+        print(f"{name}: failed: {err}", file=sys.stderr)
+        code = 1
     except errors as err:
         print(f"{name}: {err}", file=sys.stderr)
         code = 2

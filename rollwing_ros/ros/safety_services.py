@@ -47,6 +47,7 @@ class SafetyServices:
         self.started_ns = time.time_ns()
         self.pid = os.getpid()
         self.last_rejection = ""
+        self.last_rejected: tuple[str, int] = ("", 0)
         self._suppressed: dict[str, int] = {}
         self._logged_at: dict[tuple[str, str], float] = {}
         self._window_start: dict[str, float] = {}
@@ -102,9 +103,11 @@ class SafetyServices:
         return resp
 
     # ------------------------------------------------------------ rejections
-    def rejected(self, kind: str, reason: str) -> None:
-        """Log a rejection (throttled per kind) and keep its reason for the status."""
+    def rejected(self, kind: str, reason: str, controller: str = "", sequence: int = 0) -> None:
+        """Log a rejection (throttled per kind) and keep its reason, and who sent the command,
+        for the status."""
         self.last_rejection = f"{kind}: {reason}"
+        self.last_rejected = (controller, sequence)
         now = time.monotonic()
         if now - self._window_start.get(kind, -1e9) >= 1.0:
             self._window_start[kind] = now
@@ -143,7 +146,7 @@ class SafetyServices:
 
     def _key(self) -> tuple[object, ...]:
         """What, when it changes, is published at once (the counts go out once a second)."""
-        return (self.interlock.version, self.last_rejection)
+        return (self.interlock.version, self.last_rejection, self.last_rejected)
 
     def status(self) -> SafetyStatus:
         lock, a, cfg = self.interlock, self.interlock.accounts, self.interlock.config
@@ -168,6 +171,7 @@ class SafetyServices:
             a.dropped,
         )
         m.last_rejection = self.last_rejection
+        m.last_rejected_controller, m.last_rejected_sequence = self.last_rejected
         m.pid, m.started_ns = self.pid, self.started_ns
         return m
 

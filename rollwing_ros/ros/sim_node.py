@@ -157,9 +157,9 @@ class SimNode(Node):
                 raise ValueError(f"unknown parameter '{name}'{hint}")
 
     # ------------------------------------------------------------ commands
-    def _reject(self, kind: str, reason: str) -> None:
+    def _reject(self, kind: str, reason: str, controller: str = "", sequence: int = 0) -> None:
         self.rejected[kind] += 1
-        self.safety.rejected(kind, reason)
+        self.safety.rejected(kind, reason, controller, sequence)
 
     def poll_commands(self) -> None:
         """Apply every tunnel and surface command that has arrived, in order (none until the
@@ -174,13 +174,13 @@ class SimNode(Node):
         try:
             self.interlock.command_tunnel(msg.airspeed_setpoint, msg.controller, msg.sequence)
         except CommandRejected as err:
-            self._reject("tunnel", str(err))
+            self._reject("tunnel", str(err), msg.controller, msg.sequence)
 
     def on_surfaces(self, msg: SurfaceCommand) -> None:
         try:
             self.interlock.command_surfaces(msg.eta_te, msg.eta_le, msg.controller, msg.sequence)
         except CommandRejected as err:
-            self._reject("surfaces", str(err))
+            self._reject("surfaces", str(err), msg.controller, msg.sequence)
 
     def check_duplicates(self) -> None:
         """A twin that finds an older twin's safety status on its domain refuses to go on. It

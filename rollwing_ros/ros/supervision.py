@@ -12,6 +12,7 @@ down; polling getppid costs a system call per check.)
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 ENV = "ROLLWING_SUPERVISOR_PID"
 
@@ -35,3 +36,21 @@ class ParentWatch:
     def gone(self) -> bool:
         """True once the parent is no longer the supervisor (it died: we were re-parented)."""
         return self.pid is not None and os.getppid() != self.pid
+
+
+def supervised_processes(supervisor: int) -> list[int]:
+    """Live processes started under ``supervisor`` (their environment names it: what
+    :func:`supervised_env` sets), e.g. to find the children of a killed experiment (Linux)."""
+    mark = f"{ENV}={supervisor}".encode()
+    out = []
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            if mark in (d / "environ").read_bytes().split(b"\0"):
+                stat = (d / "stat").read_text()
+                if stat.rsplit(")", 1)[1].split()[0] != "Z":
+                    out.append(int(d.name))
+        except OSError:
+            continue
+    return out

@@ -7,6 +7,18 @@ machine is rollwing_ros.sweep.sequencer; this node carries out its actions), and
     /sweep/status  rollwing_msgs/SweepStatus  (reliable, at every R30A window check)
     /sweep/result  rollwing_msgs/SweepResult  (reliable, transient local: latched)
 
+Before anything moves it checks the profile against the rig's limits (rollwing_ros.sweep.plan:
+the rig configuration, then the limits in force that the twin reports on /safety/status), and
+exits 2 naming the field, the value and the limit. A command the rig rejects during the run
+(/safety/status names the controller and sequence number of the last rejected command) fails the
+sweep: it publishes a status with phase "failed" and the rig's reason, runs the tunnel down, and
+exits 1. Its result is labelled with what the rig applied (its /wing/state while the points were
+measured: rollwing_ros.sweep.applied), never with what the profile asked.
+
+With ``wait_for_recorder:=NAME`` it sends nothing until the node NAME (the recorder) subscribes
+to each of its topics and every subscription is matched, so that its first commands are in the
+bag.
+
 Its clock is the R30A stamps, so it runs unchanged in real time and in the twin's sim time. It
 judges from R30A samples spaced at least 1/judge_rate apart in stamp time (default 200 Hz), taken
 raw from the channel by a rollwing_ros.ros.inbox.StampSampler: at the twin's sim-time rates
@@ -24,12 +36,14 @@ from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rollwing_msgs.msg import (
     R30AChannel,
+    SafetyStatus,
     SurfaceCommand,
     SweepPoint,
     SweepResult,
     SweepStatus,
     TunnelCommand,
     TunnelState,
+    WingState,
 )
 from rollwing_msgs.srv import ClaimControl
 from std_srvs.srv import SetBool
@@ -37,7 +51,10 @@ from std_srvs.srv import SetBool
 from rollwing_ros.interfaces.stamps import header_seconds, to_time
 from rollwing_ros.ros import qos
 from rollwing_ros.ros.inbox import StampSampler
+from rollwing_ros.ros.recorded import recorder_matched
 from rollwing_ros.ros.runner import run_node
+from rollwing_ros.sweep.applied import AppliedState
+from rollwing_ros.sweep.plan import PlanError, RigLimits, check_plan, require_runnable, rig_limits
 from rollwing_ros.sweep.profile import ProfileError, RampProfile, load_profile
 from rollwing_ros.sweep.sequencer import (
     Action,
@@ -54,6 +71,14 @@ from rollwing_ros.sweep.sequencer import (
 SERVICE_WAIT = 10.0
 #: Lease of the sweep's claim, s of the twin's time: renewed by every command (KEEPALIVE 0.5 s).
 CLAIM_LEASE = 5.0
+#: Wall seconds the failed status is repeated before the exit, and the longest wait for the
+#: subscribers on the graph to match before it is first sent.
+FAIL_LINGER = 0.3
+FAIL_MATCH_WAIT = 2.0
+
+
+class SweepFailed(RuntimeError):
+    """The sweep cannot go on (a command the rig rejected, a plan beyond the rig's limits)."""
 
 
 class SweepNode(Node):
@@ -71,7 +96,14 @@ class SweepNode(Node):
                 dynamic_typing=True,
             ),
         )
-        self.profile: RampProfile = load_profile(self.get_parameter("profile").value)
+        self.declare_parameter("rig_config", "experimental_rig")
+        self.declare_parameter("wait_for_recorder", "")
+        source = self.get_parameter("profile").value
+        self.profile: RampProfile = load_profile(source)
+        require_runnable(
+            self.profile, rig_limits(self.get_parameter("rig_config").value), source=source
+        )
+        self.recorder = str(self.get_parameter("wait_for_recorder").value)
         self.span = float(self.get_parameter("span").value)
         judge_rate = self.get_parameter("judge_rate").value
         if not (
@@ -90,6 +122,13 @@ class SweepNode(Node):
         self.r30a = StampSampler(self, R30AChannel, "r30a", judge_rate)
         self.create_timer(0.01, self.take_r30a, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.create_subscription(TunnelState, "tunnel/state", self.on_tunnel, qos.SENSOR)
+        self.create_subscription(WingState, "wing/state", self.on_wing, qos.SENSOR)
+        self.create_subscription(SafetyStatus, "safety/status", self.on_safety, qos.LATCHED)
+        self.applied = AppliedState()
+        self.rejected_before: int | None = None  # the rig's rejection count when we first heard
+        self.failed = ""
+        self._failed_at = 0.0
+        self._said_since: float | None = None
         self.lock_client = self.create_client(SetBool, "sim/lock_spring")
         self.claim_client = self.create_client(ClaimControl, "tunnel/claim")
         self.sequence = 0
@@ -100,8 +139,68 @@ class SweepNode(Node):
     def on_tunnel(self, msg: TunnelState) -> None:
         self.sweep.tunnel_state(msg.airspeed)
 
+    def on_wing(self, msg: WingState) -> None:
+        if self.sweep.phase == "measuring":
+            self.applied.update(msg.eta_te, msg.eta_le, msg.spring_locked)
+
+    def on_safety(self, msg: SafetyStatus) -> None:
+        """The rig's limits in force (checked before the start) and its rejections."""
+        if self.failed:
+            return
+        if self.rejected_before is None:
+            self.rejected_before = msg.commands_rejected
+        if not self.sweep.started:
+            live = RigLimits(
+                max_speed=msg.max_speed,
+                max_deflection=msg.max_deflection,
+                r30a_rate=1e9,  # the sample rate was checked against the configuration
+                state_rate=1e9,
+            )
+            problems = check_plan(self.profile, live)
+            if problems:
+                self.fail(f"the rig's limits in force refuse the profile: {'; '.join(problems)}")
+            return
+        if (
+            msg.commands_rejected > self.rejected_before
+            and msg.last_rejected_controller == self.get_name()
+            and 0 < msg.last_rejected_sequence <= self.sequence
+        ):
+            self.fail(
+                f"the rig rejected command #{msg.last_rejected_sequence}: {msg.last_rejection}"
+            )
+
+    def fail(self, reason: str) -> None:
+        """Stop the sweep: say why (log, status), run the tunnel down, release, then exit 1."""
+        self.failed = reason
+        self.get_logger().error(f"sweep failed: {reason}")
+        if self.sweep.started:
+            self.carry_out(SetAirspeed(0.0))
+            self.carry_out(Claim(surfaces=self.profile.command_surfaces, release=True))
+        self._failed_at = time.monotonic()
+        self._fail_timer = self.create_timer(
+            0.05, self._say_failed, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
+
+    def _say_failed(self) -> None:
+        """The failed status, repeated for FAIL_LINGER s once every subscriber on the graph is
+        matched (up to FAIL_MATCH_WAIT s), then the exit."""
+        now = time.monotonic()
+        subs = self.get_subscriptions_info_by_topic(self.pub_status.topic_name)
+        matched = self.pub_status.get_subscription_count() >= len(subs)
+        if not matched and now - self._failed_at < FAIL_MATCH_WAIT:
+            return
+        st = SweepStatus(profile=self.profile.name, phase="failed", reason=self.failed)
+        st.header.stamp = self.get_clock().now().to_msg()
+        self.pub_status.publish(st)
+        if self._said_since is None:
+            self._said_since = now
+        elif now - self._said_since >= FAIL_LINGER:
+            raise SweepFailed(self.failed)
+
     def take_r30a(self) -> None:
         for msg in self.r30a.take():
+            if self.failed:
+                return
             self.on_r30a(msg)
 
     def on_r30a(self, msg: R30AChannel) -> None:
@@ -117,13 +216,24 @@ class SweepNode(Node):
         matched = self.pub_tunnel.get_subscription_count() > 0 and (
             self.pub_surfaces.get_subscription_count() > 0 or not self.profile.command_surfaces
         )
-        if not matched:
+        if not matched or not self.recorder_ready():
+            return False
+        if self.rejected_before is None and self.count_publishers("/safety/status") > 0:
+            return False  # its limits in force are checked before the start (on_safety)
+        if self.failed:
             return False
         now = time.monotonic()
         if self.t_matched is None:
             self.t_matched = now
         services = self.claim_client.service_is_ready() and self.lock_client.service_is_ready()
         return services or now - self.t_matched > SERVICE_WAIT
+
+    def recorder_ready(self) -> bool:
+        """With wait_for_recorder: the recorder matched on every topic this node publishes."""
+        pubs = [self.pub_tunnel, self.pub_status, self.pub_result]
+        if self.profile.command_surfaces:
+            pubs.append(self.pub_surfaces)
+        return recorder_matched(self, pubs, self.recorder)
 
     # -------------------------------------------------------------- outputs
     def carry_out(self, action: Action) -> None:
@@ -181,19 +291,22 @@ class SweepNode(Node):
 
     def _claimed(self, future: Any) -> None:
         resp = future.result()
-        if resp is not None and not resp.success:
-            self.get_logger().error(f"claim refused: {resp.message}")
+        if resp is not None and not resp.success and not self.sweep.done and not self.failed:
+            self.fail(f"the rig refused the claim: {resp.message}")
 
     def publish_result(self, done: Finished) -> None:
         s = done.summary
         r = SweepResult()
         r.header.stamp = to_time(done.time)
-        r.profile, r.eta_te, r.gearing_ratio = (
-            self.profile.name,
-            self.profile.eta_te,
-            self.profile.gearing_ratio,
-        )
-        r.spring_locked = self.profile.spring_locked
+        eta_te, ratio, locked = self.applied.label()
+        r.profile, r.eta_te, r.gearing_ratio = self.profile.name, eta_te, ratio
+        r.spring_locked = self.profile.spring_locked if locked is None else locked
+        if locked is None or eta_te != eta_te:
+            self.get_logger().warning(
+                "the rig's state did not show one surface setting and spring for the whole "
+                f"sweep ({self.applied.samples} wing states while measuring): the result's "
+                "eta_te and gearing_ratio are NaN where it varied or was not seen"
+            )
         r.start_speed, r.stop_speed = s.start_speed, s.stop_speed
         r.friction_band_rising, r.friction_band_falling = list(s.band_rising), list(s.band_falling)
         r.reversal_speed_rising, r.reversal_speed_falling = s.reversal_rising, s.reversal_falling
@@ -227,7 +340,9 @@ class SweepNode(Node):
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point."""
-    return run_node(SweepNode, "rollwing_sweep", argv, (ProfileError, ValueError))
+    return run_node(
+        SweepNode, "rollwing_sweep", argv, (ProfileError, PlanError, ValueError), (SweepFailed,)
+    )
 
 
 if __name__ == "__main__":

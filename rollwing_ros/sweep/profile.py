@@ -12,6 +12,12 @@ Schema (units stated on every dimensional value)::
     stuck_threshold: 0.05              # rad/s: |mean roll rate| below this counts as stuck
     repeats: 1
     command_surfaces: true             # false: another node (the gearing node) sets the surfaces
+
+A profile is bounded as it loads: each branch, and the whole run ((up + down) x repeats), has at
+most :data:`MAX_POINTS` points, counted from start/stop/step before any list is built, so a typo such
+as ``step: 1e-9`` is refused at once instead of filling memory. Whether a valid profile fits a
+particular rig (top speed, deflection limit, sample rates) is :mod:`rollwing_ros.sweep.plan`'s
+check.
 """
 
 from __future__ import annotations
@@ -27,6 +33,16 @@ from rollwing_ros.aeroelastic.units import to_si
 from rollwing_ros.config.yamlfile import read_mapping, resolve
 
 PROFILE_DIR = Path(__file__).resolve().parents[2] / "scripts" / "profiles"
+
+#: Most points a profile may have, in each branch and in total ((up + down) x repeats). The paper's
+#: sweeps have 57 + 58 points (0.5 m/s steps, 4..32..3 m/s); 2000 is 17 such sweeps, hours of
+#: tunnel time even at the shortest settle rule (a point takes at least dwell + window + the
+#: tunnel's travel, a few s), and well under a megabyte in memory. More is a typo, not a test.
+MAX_POINTS = 2000
+
+#: The loader's sanity range of a speed, m/s (the rig's own top speed is checked by
+#: rollwing_ros.sweep.plan against the rig configuration).
+MAX_PROFILE_SPEED = 100.0
 
 
 class ProfileError(ValueError):
@@ -73,24 +89,56 @@ class RampProfile:
         return one * self.repeats
 
 
+def _ramp_count(start: float, stop: float, step: float, what: str) -> int:
+    """The number of points of a {start, stop, step} ramp, m/s; refused above MAX_POINTS before any
+    list exists (counted in floating point: a huge count costs nothing)."""
+    if not step > 0.0:
+        raise ProfileError(f"{what}.step must be positive (got {step})")
+    steps = abs(stop - start) / step + 1e-9
+    if not steps < MAX_POINTS:  # floor(steps) + 1 points > MAX_POINTS
+        shown = f"{math.floor(steps) + 1:d}" if math.isfinite(steps) else "infinitely many"
+        raise ProfileError(
+            f"{what}: {shown} points (start {start:g} m/s, stop {stop:g} m/s, step {step:g} m/s) "
+            f"exceeds the limit of {MAX_POINTS} points"
+        )
+    return math.floor(steps) + 1
+
+
 def _speeds(d: Any, what: str) -> tuple[float, ...]:
+    """The speeds of one branch (m/s): a list, or {start, stop, step} (stop included when a whole
+    number of steps away). At most MAX_POINTS, checked before the speeds are built."""
     if isinstance(d, list):
+        if len(d) > MAX_POINTS:
+            raise ProfileError(
+                f"{what}: {len(d)} speeds listed exceeds the limit of {MAX_POINTS} points"
+            )
         vals = [float(v) for v in d]
     elif isinstance(d, dict):
         start, stop, step = (to_si(d[k], ("m/s",)) for k in ("start", "stop", "step"))
-        if step <= 0.0:
-            raise ProfileError(f"{what}.step must be positive (got {step})")
-        n = math.floor(abs(stop - start) / step + 1e-9)
+        n = _ramp_count(start, stop, step, what)
         sign = 1.0 if stop >= start else -1.0
-        vals = [start + sign * step * i for i in range(n + 1)]
+        vals = [start + sign * step * i for i in range(n)]
     else:
         raise ProfileError(f"{what} must be a list of speeds or {{start, stop, step}}")
     if not vals:
         raise ProfileError(f"{what} has no speeds")
     for v in vals:
-        if not (math.isfinite(v) and 0.0 <= v <= 100.0):
-            raise ProfileError(f"{what}: speed {v} m/s is outside 0..100 m/s")
+        if not (math.isfinite(v) and 0.0 <= v <= MAX_PROFILE_SPEED):
+            raise ProfileError(f"{what}: speed {v} m/s is outside 0..{MAX_PROFILE_SPEED:g} m/s")
     return tuple(float(np.round(v, 6)) for v in vals)
+
+
+def _check_total(prof: RampProfile) -> None:
+    """(up + down) x repeats points at most MAX_POINTS (repeats >= 1)."""
+    if prof.repeats < 1:
+        raise ProfileError(f"repeats must be >= 1 (got {prof.repeats})")
+    per_pass = len(prof.up) + len(prof.down)
+    total = per_pass * prof.repeats
+    if total > MAX_POINTS:
+        raise ProfileError(
+            f"points: (up {len(prof.up)} + down {len(prof.down)}) x repeats {prof.repeats} = "
+            f"{total} exceeds the limit of {MAX_POINTS} points"
+        )
 
 
 def load_profile(path: str | Path) -> RampProfile:
@@ -123,8 +171,10 @@ def load_profile(path: str | Path) -> RampProfile:
         raise ProfileError(f"{p}: {err}") from err
     except (KeyError, TypeError, ValueError) as err:
         raise ProfileError(f"{p}: {type(err).__name__}: {err}") from err
-    if prof.repeats < 1:
-        raise ProfileError(f"{p}: repeats must be >= 1 (got {prof.repeats})")
+    try:
+        _check_total(prof)
+    except ProfileError as err:
+        raise ProfileError(f"{p}: {err}") from err
     if not (math.isfinite(prof.eta_te) and abs(prof.eta_te) <= math.radians(45.0)):
         raise ProfileError(f"{p}: eta_te must lie within +-45 deg")
     if not math.isfinite(prof.gearing_ratio):

@@ -41,6 +41,39 @@ def test_truncated_bag_reports_and_keeps_what_it_could_read(tmp_path: Path) -> N
     assert len(res["points"]) > 10  # the first half of the sweep
     full = analyse(str(BAGS[1]), 1.0)
     assert len(res["points"]) < len(full["points"])
+    # ... and says the sweep is incomplete, by how much
+    assert full["complete"] and not res["complete"]
+    assert "no sweep result in the bag (the sweep did not finish)" in res["incomplete"]
+    assert f"{len(res['points'])} steady points of the profile's 58" in res["incomplete"]
+
+
+def test_compare_exits_1_on_an_incomplete_sweep_unless_partial_is_accepted(
+    tmp_path: Path, capsys
+) -> None:
+    from rollwing_ros import compare
+
+    src = BAGS[0] / f"{BAGS[0].name}_0.mcap"
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(src.read_bytes()[: src.stat().st_size // 2])
+    assert compare.main([str(cut), "--out", str(tmp_path / "a")]) == 1
+    err = capsys.readouterr().err
+    assert "INCOMPLETE: no sweep result" in err and "Traceback" not in err
+    assert "**incomplete**: no sweep result" in (tmp_path / "a" / "comparison.md").read_text()
+    assert compare.main([str(cut), "--out", str(tmp_path / "b"), "--accept-partial"]) == 0
+    assert compare.main([str(BAGS[0]), "--out", str(tmp_path / "c")]) == 0
+
+
+@pytest.mark.parametrize("content", [b"", b"\x89MCAP0\r\n", b"garbage" * 100])
+def test_empty_and_foreign_bags_say_so_through_compare(
+    tmp_path: Path, capsys, content: bytes
+) -> None:
+    from rollwing_ros import compare
+
+    f = tmp_path / "x.mcap"
+    f.write_bytes(content)
+    assert compare.main([str(f), "--out", str(tmp_path / "out")]) == 1
+    err = capsys.readouterr().err
+    assert "compare:" in err and "Traceback" not in err
 
 
 def test_missing_bag_is_a_clear_error(tmp_path: Path) -> None:

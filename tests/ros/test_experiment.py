@@ -5,6 +5,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+import os
 from pathlib import Path
 
 import pytest
@@ -40,17 +41,119 @@ def test_short_experiment_leaves_bag_and_comparison(tmp_path: Path) -> None:
     res = json.loads((bag / "comparison.json").read_text())[0]
     assert res["recorded_result"]["profile"] == "quick"
     assert [p["stuck"] for p in res["points"]] == [True, False, False, False, False, True]
+    assert res["complete"] and res["incomplete"] == []
     assert (bag / "comparison.png").stat().st_size > 10_000
+    # recorded from the first message: every command the sweep sent is in the bag, from #1
+    from rollwing_ros.bag.reader import read_bag
+
+    data = read_bag(bag, ["/tunnel/command", "/surfaces/command", "/wing/state"])
+    surfaces = data.topic("/surfaces/command")
+    sent = sorted(m.sequence for _, m in data.topic("/tunnel/command") + surfaces if m.controller)
+    assert surfaces and sent == list(range(1, len(sent) + 1))
+    # the result is labelled with the surfaces the rig applied (its /wing/state while measuring)
+    from rollwing_ros.interfaces.stamps import header_seconds
+
+    result = read_bag(bag, ["/sweep/result"]).topic("/sweep/result")[-1][1]
+    stamps = [p.stamp.sec + 1e-9 * p.stamp.nanosec for p in result.points]
+    t0 = min(stamps) - 1.0
+    applied = {
+        round(m.eta_te, 12)
+        for _, m in data.topic("/wing/state")
+        if t0 <= header_seconds(m) <= max(stamps)
+    }
+    assert applied == {round(math.radians(5.0), 12)}
+    assert result.eta_te == pytest.approx(math.radians(5.0)) and result.gearing_ratio == 0.0
 
 
 def test_failing_process_stops_the_others_and_says_which(tmp_path: Path, capsys) -> None:
     rc = run_experiment(
-        tmp_path, QUICK, "broken", "--sim-param", "config:=/nonexistent/rig.yaml", "--timeout", "60"
+        tmp_path, QUICK, "broken", "--sim-param", "time_scale:=-5.0", "--timeout", "60"
     )
     assert rc == 1
     err = capsys.readouterr().err
-    assert "the sim node exited with code 2" in err
-    assert "/nonexistent/rig.yaml: cannot read" in err
+    assert "the sim node failed (exit code 2)" in err
+    assert "time_scale out of range" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    "change, words",
+    [
+        ("up: [8.0, 41.0]", ["up: 41.0 m/s", "top speed 40.0 m/s"]),
+        ("eta_te: {value: 30.0, unit: deg}", ["eta_te: 30.0 deg", "limit 20.0 deg"]),
+        ("up: {start: 4, stop: 1.0e9, step: 1.0e-9}", ["up:", "exceeds the limit of 2000 points"]),
+        (
+            "settle: {tolerance: 0.02, window: 0.01, dwell: 1.0, max_wait: 20.0}",
+            ["settle.window: 0.01 s", "fewer than the 20 a steady point needs"],
+        ),
+    ],
+)
+def test_a_plan_beyond_the_rig_is_refused_before_anything_starts(
+    tmp_path: Path, capsys, change: str, words: list[str]
+) -> None:
+    key = change.split(":")[0]
+    text = "\n".join(change if line.startswith(f"{key}:") else line for line in QUICK.splitlines())
+    assert change in text
+    assert run_experiment(tmp_path, text, "beyond") == 2
+    err = capsys.readouterr().err
+    assert all(w in err for w in words), err
+    assert not (tmp_path / "beyond").exists() and not (tmp_path / ".beyond_logs").exists()
+
+
+def test_a_recorder_stopped_from_outside_fails_the_run_by_its_cause(tmp_path: Path) -> None:
+    """SIGTERM to the recorder mid-run: the experiment fails and names the signal; the bag it
+    leaves is finalised, and compare calls the half sweep incomplete."""
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    from rollwing_ros.ros.launch import ros_env
+    from rollwing_ros.ros.supervision import supervised_processes
+
+    prof = tmp_path / "half.yaml"
+    prof.write_text(QUICK)
+    exp = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "rollwing_ros.experiment",
+            *("--profile", str(prof), "--bags", str(tmp_path), "--name", "half", "--quiet"),
+        ],
+        env=ros_env(),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    logs = tmp_path / ".half_logs"
+    try:
+        deadline = time.monotonic() + 120.0
+        while time.monotonic() < deadline:  # until the sweep commands the tunnel
+            sim_log = (logs / "sim.log").read_text() if (logs / "sim.log").exists() else ""
+            if "claims the tunnel" in sim_log:
+                break
+            time.sleep(0.2)
+        time.sleep(2.0)
+        recorders = [
+            pid
+            for pid in supervised_processes(exp.pid)
+            if b"rollwing_ros.recorder" in Path(f"/proc/{pid}/cmdline").read_bytes()
+        ]
+        assert len(recorders) == 1
+        os.kill(recorders[0], signal.SIGTERM)
+        _out, err = exp.communicate(timeout=120)
+    finally:
+        exp.kill()
+    assert exp.returncode == 1, err
+    assert "the recorder was stopped by SIGTERM (exit code 143)" in err
+    assert "Traceback" not in err
+    from rollwing_ros import compare
+
+    assert compare.main([str(tmp_path / "half"), "--out", str(tmp_path / "cmp")]) == 1
+    res = json.loads((tmp_path / "cmp" / "comparison.json").read_text())[0]
+    assert not res["complete"]
+    assert any("no sweep result" in why for why in res["incomplete"])
+    partial = [str(tmp_path / "half"), "--out", str(tmp_path / "cmp"), "--accept-partial"]
+    assert compare.main(partial) == (0 if res["points"] else 1)
 
 
 def test_malformed_profile_is_refused_before_anything_starts(tmp_path: Path, capsys) -> None:
@@ -103,5 +206,8 @@ def test_gearing_node_drives_the_twin_and_the_twin_follows_the_model(tmp_path: P
     cmds = read_bag(tmp_path / "adaptive", ["/surfaces/command"]).topic("/surfaces/command")
     te = [m.eta_te for _, m in cmds]
     assert max(abs(v) for v in te) <= math.radians(5.0) + 1e-12
+    # every command of the gearing node is in the bag, from its first (wait_for_recorder)
+    seq = [m.sequence for _, m in cmds if m.controller == "rollwing_gearing"]
+    assert seq == list(range(1, len(seq) + 1))
     signs = [v > 0 for v in te if abs(v) > 1e-9]
     assert sum(a != b for a, b in itertools.pairwise(signs)) == 2  # up through 24.9, down again

@@ -22,6 +22,7 @@ from rollwing_ros.interfaces.stamps import header_seconds
 from rollwing_ros.ros import qos
 from rollwing_ros.ros.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.launch import NodeProcess, NodeSpec, ros_env
+from rollwing_ros.ros.supervision import supervised_processes
 
 pytestmark = pytest.mark.ros
 
@@ -265,23 +266,6 @@ def test_parameters_tell_the_truth(tmp_path: Path) -> None:
         sim.stop()
 
 
-def _run_processes(supervisor: int) -> list[int]:
-    """Live processes started under ``supervisor`` (their environment names it)."""
-    mark = f"ROLLWING_SUPERVISOR_PID={supervisor}".encode()
-    out = []
-    for d in Path("/proc").iterdir():
-        if not d.name.isdigit():
-            continue
-        try:
-            if mark in (d / "environ").read_bytes().split(b"\0"):
-                stat = (d / "stat").read_text()
-                if stat.rsplit(")", 1)[1].split()[0] != "Z":
-                    out.append(int(d.name))
-        except OSError:
-            continue
-    return out
-
-
 def test_a_killed_experiment_leaves_no_process_and_the_tunnel_at_rest(tmp_path: Path) -> None:
     from rollwing_ros.bag.reader import read_bag
 
@@ -315,16 +299,16 @@ def test_a_killed_experiment_leaves_no_process_and_the_tunnel_at_rest(tmp_path: 
                 time.sleep(3.0)
                 break
             time.sleep(0.2)
-        children = _run_processes(exp.pid)
+        children = supervised_processes(exp.pid)
         assert len(children) >= 3, children
         exp.send_signal(signal.SIGKILL)
         exp.wait()
         t0 = time.monotonic()
-        while _run_processes(exp.pid) and time.monotonic() - t0 < 5.0:
+        while supervised_processes(exp.pid) and time.monotonic() - t0 < 5.0:
             time.sleep(0.05)
         gone = time.monotonic() - t0
     finally:
-        for pid in _run_processes(exp.pid):
+        for pid in supervised_processes(exp.pid):
             os.kill(pid, signal.SIGKILL)
     print(f"\nexperiment SIGKILLed: its {len(children)} children gone after {gone:.2f} s")
     assert gone < 2.0, f"children left after {gone:.1f} s"

@@ -4,10 +4,13 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
+from rclpy.qos import QoSProfile
 
-from rollwing_ros.ros.launch import NodeSpec
+from rollwing_ros.ros.graph import Graph, fresh_domain_id
+from rollwing_ros.ros.launch import NodeProcess, NodeSpec, ros_env
 
 pytestmark = pytest.mark.ros
 
@@ -27,3 +30,126 @@ def test_sweep_node_refuses_a_bad_judge_rate(value: str) -> None:
     )
     assert proc.returncode == 2, proc.stderr
     assert "judge_rate" in proc.stderr and "within [1, 100000]" in proc.stderr
+
+
+def _profile(tmp_path: Path, up: str = "[8.0, 10.0]") -> Path:
+    prof = tmp_path / "p.yaml"
+    prof.write_text(
+        f"name: p\nup: {up}\ndown: [6.0]\n"
+        "settle: {tolerance: 0.02, window: 1.0, dwell: 1.0, max_wait: 20.0}\n"
+    )
+    return prof
+
+
+def test_a_plan_beyond_the_rig_is_refused_at_start(tmp_path: Path) -> None:
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "rollwing_ros.sweep_node",
+            *NodeSpec(
+                "rollwing_ros.sweep_node",
+                parameters={"profile": str(_profile(tmp_path, "[8.0, 45.0]"))},
+            ).argv(),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
+        env=ros_env(fresh_domain_id()),
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert "up: 45.0 m/s exceeds the tunnel's top speed 40.0 m/s" in proc.stderr
+    assert "Traceback" not in proc.stderr
+
+
+def _run_sweep(
+    tmp_path: Path, domain: int, sweep_params: dict | None = None, **sim: object
+) -> tuple[NodeProcess, NodeProcess]:
+    from rollwing_ros.ros.experiment import twin
+
+    sim_p = NodeProcess(twin(dict(sim)), domain_id=domain, log_path=str(tmp_path / "sim.log"))
+    sweep = NodeProcess(
+        NodeSpec(
+            "rollwing_ros.sweep_node",
+            parameters={"profile": str(_profile(tmp_path)), **(sweep_params or {})},
+        ),
+        domain_id=domain,
+        log_path=str(tmp_path / "sweep.log"),
+    )
+    return sim_p.start(), sweep
+
+
+def test_a_command_the_rig_rejects_fails_the_sweep_with_the_reason(tmp_path: Path) -> None:
+    """Another controller holds the tunnel: the sweep's claim is refused, it says why in a
+    'failed' status and exits 1 (it does not sweep on unheard). The sweep waits for this test's
+    node as its recorder, so its first status (and everything after) reaches the test."""
+    from rollwing_msgs.msg import SurfaceCommand, SweepResult, SweepStatus, TunnelCommand
+    from rollwing_msgs.srv import ClaimControl
+
+    from rollwing_ros.ros import qos
+
+    domain = fresh_domain_id()
+    me = {"wait_for_recorder": f"test_graph_{domain}"}
+    sim, sweep = _run_sweep(tmp_path, domain, me, **{"safety.command_timeout": 0.0})
+    try:
+        with Graph(domain) as g:
+            status = g.collect(SweepStatus, "/sweep/status", QoSProfile(depth=200))
+            commands = g.collect(TunnelCommand, "/tunnel/command", qos.RELIABLE)
+            g.collect(SweepResult, "/sweep/result", qos.LATCHED)
+            surfaces = g.collect(SurfaceCommand, "/surfaces/command", qos.RELIABLE)
+            claim = ClaimControl.Request(controller="operator", tunnel=True, lease=600.0)
+            assert g.spin_until(lambda: g.node.count_publishers("/safety/status") > 0, 30.0)
+            assert g.spin_until(
+                lambda: g.call(ClaimControl, "/tunnel/claim", claim).success, 30.0
+            ), sim.log()
+            sweep.start()
+            assert sweep.proc is not None
+            assert g.spin_until(lambda: not sweep.alive(), 60.0), sweep.log()
+            g.spin_for(0.3)
+        assert sweep.proc.returncode == 1, sweep.log()
+        failed = [s for s in status if s.phase == "failed"]
+        assert failed and "claimed by 'operator'" in failed[-1].reason, (status, sweep.log())
+        assert "sweep failed" in sweep.log() and "Traceback" not in sweep.log()
+        # its first command reached the recorder (here: this test), and its last ran it down
+        sent = sorted(m.sequence for m in commands + surfaces)
+        assert sent == list(range(1, len(sent) + 1)) and commands[-1].airspeed_setpoint == 0.0
+    finally:
+        sweep.stop()
+        sim.stop()
+
+
+def test_limits_in_force_are_checked_before_the_sweep_starts(tmp_path: Path) -> None:
+    """The twin's top speed lowered to 9 m/s: the profile's 10 m/s point is refused before any
+    command, from the limits on /safety/status."""
+    domain = fresh_domain_id()
+    sim, sweep = _run_sweep(tmp_path, domain, **{"tunnel.max_speed": 9.0})
+    try:
+        sweep.start()
+        assert sweep.proc is not None
+        assert sweep.proc.wait(timeout=90) == 1, sweep.log()
+        assert "10.0 m/s exceeds the tunnel's top speed 9.0 m/s" in sweep.log()
+        assert "claims the tunnel" not in sim.log()
+    finally:
+        sweep.stop()
+        sim.stop()
+
+
+def test_a_command_rejected_mid_run_fails_the_sweep(tmp_path: Path) -> None:
+    """The operator lowers the top speed to 9 m/s while the sweep holds 8 m/s: its 10 m/s command
+    is rejected and the sweep fails with the rig's reason (exit 1), the tunnel run down."""
+    domain = fresh_domain_id()
+    sim, sweep = _run_sweep(tmp_path, domain)
+    try:
+        with Graph(domain) as g:
+            sweep.start()
+            assert sweep.proc is not None
+            assert g.spin_until(lambda: "claims the tunnel" in sim.log(), 60.0), sweep.log()
+            assert g.set_parameters("rollwing_sim", {"tunnel.max_speed": 9.0}) == []
+            assert g.spin_until(lambda: not sweep.alive(), 120.0), sweep.log()
+        assert sweep.proc.returncode == 1
+        log = sweep.log()
+        assert "the rig rejected command #" in log and "above the tunnel's 9.0 m/s" in log
+        assert "sweep failed" in log and "Traceback" not in log
+    finally:
+        sweep.stop()
+        sim.stop()

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import math
+import time
+import tracemalloc
 from pathlib import Path
 
 import pytest
 
-from rollwing_ros.sweep.profile import ProfileError, load_profile
+from rollwing_ros.sweep.profile import MAX_POINTS, PROFILE_DIR, ProfileError, load_profile
 
 
 @pytest.mark.parametrize(
@@ -41,3 +43,75 @@ def test_points_rise_then_fall_and_repeat(tmp_path: Path) -> None:
     p = tmp_path / "p.yaml"
     p.write_text("up: [5, 10]\ndown: [8]\nrepeats: 2\n")
     assert load_profile(p).points() == [(0, 5.0), (0, 10.0), (1, 8.0)] * 2
+
+
+@pytest.mark.parametrize(
+    "text,match",
+    [
+        (
+            "up: {start: 4, stop: 1e9, step: 1e-9}\ndown: [4]\n",
+            r"up: 999999996000000001 points \(start 4 m/s, stop 1e\+09 m/s, step 1e-09 m/s\) "
+            r"exceeds the limit of 2000 points",
+        ),
+        (
+            "up: [4]\ndown: {start: 1e9, stop: 0, step: 1e-300}\n",
+            r"down: infinitely many points \(start 1e\+09 m/s, stop 0 m/s, step 1e-300 m/s\) "
+            r"exceeds the limit of 2000 points",
+        ),
+        (
+            "up: {start: 0, stop: 20.005, step: 0.01}\ndown: [4]\n",
+            r"up: 2001 points \(start 0 m/s, stop 20.005 m/s, step 0.01 m/s\) exceeds the limit",
+        ),
+        (
+            f"up: [{', '.join(['5'] * 2001)}]\ndown: [4]\n",
+            "up: 2001 speeds listed exceeds the limit of 2000 points",
+        ),
+        (
+            "up: {start: 4, stop: 32, step: 0.5}\ndown: {start: 31.5, stop: 3, step: 0.5}\n"
+            "repeats: 18\n",
+            r"points: \(up 57 \+ down 58\) x repeats 18 = 2070 exceeds the limit of 2000 points",
+        ),
+        ("up: [5]\ndown: [4]\nrepeats: 1000000000000000000\n", "exceeds the limit of 2000"),
+    ],
+)
+def test_too_many_points_refused_naming_field_value_and_limit(
+    tmp_path: Path, text: str, match: str
+) -> None:
+    p = tmp_path / "huge.yaml"
+    p.write_text(text)
+    with pytest.raises(ProfileError, match=match) as err:
+        load_profile(p)
+    assert str(p) in str(err.value)
+
+
+def test_max_points_itself_is_allowed(tmp_path: Path) -> None:
+    p = tmp_path / "fine.yaml"
+    p.write_text("up: {start: 0, stop: 19.98, step: 0.01}\ndown: [4]\n")
+    prof = load_profile(p)
+    assert len(prof.up) == MAX_POINTS - 1 and prof.up[-1] == 19.98
+    assert len(prof.points()) == MAX_POINTS
+    p.write_text(f"up: [{', '.join(['5'] * (MAX_POINTS // 2))}]\ndown: [4]\nrepeats: 2\n")
+    with pytest.raises(ProfileError, match="x repeats 2 = 2002 exceeds"):
+        load_profile(p)
+
+
+def test_huge_ramp_refused_fast_with_bounded_memory(tmp_path: Path) -> None:
+    p = tmp_path / "typo.yaml"
+    p.write_text("up: {start: 4, stop: 1e9, step: 1e-9}\ndown: {start: 1e9, stop: 3, step: 1e-9}\n")
+    tracemalloc.start()
+    t0 = time.perf_counter()
+    try:
+        with pytest.raises(ProfileError, match="exceeds the limit of 2000 points"):
+            load_profile(p)
+        elapsed = time.perf_counter() - t0
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 5e6, f"peak {peak / 1e6:.1f} MB"
+    assert elapsed < 1.0
+
+
+def test_shipped_profiles_are_within_max_points() -> None:
+    for path in PROFILE_DIR.glob("*.yaml"):
+        prof = load_profile(path)
+        assert 0 < len(prof.points()) <= MAX_POINTS, path.name

@@ -7,13 +7,15 @@ std_msgs/Header header
 # Name of the sweep profile that was run.
 string profile
 
-# Trailing-edge flap deflection during the sweep, rad; trailing edge down positive.
+# Trailing-edge flap deflection during the sweep, rad; trailing edge down positive. As the rig
+# applied it (its /wing/state while the points were measured), not as the profile asked; NaN if
+# it varied from point to point (adaptive gearing) or the rig did not report it.
 float64 eta_te
 
-# Gearing ratio r = eta_le / eta_te, dimensionless.
+# Gearing ratio r = eta_le / eta_te as applied, dimensionless (NaN if eta_te was 0 or varied).
 float64 gearing_ratio
 
-# True if the torsion spring was locked (rigid wing) during the sweep.
+# True if the torsion spring was locked (rigid wing) during the sweep, as the rig reported it.
 bool spring_locked
 
 # Airspeed at which the wing started rolling on the rising branch, m/s (NaN if none).

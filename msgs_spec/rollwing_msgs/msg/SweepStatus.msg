@@ -6,8 +6,12 @@ std_msgs/Header header
 # Name of the sweep profile being run.
 string profile
 
-# Current phase of the sweep state machine (e.g. "settling", "averaging", "done").
+# Current phase of the sweep state machine (e.g. "rising", "dwell", "measuring", "done", or
+# "failed": the sweep stopped, see reason).
 string phase
+
+# Why the sweep failed (phase "failed"), e.g. the rig's reason for rejecting a command.
+string reason
 
 # Index of the current point, 0-based.
 uint32 point_index

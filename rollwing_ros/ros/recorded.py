@@ -1,0 +1,27 @@
+"""Sending only once the recorder listens: so that a node's first messages are in the bag.
+
+A volatile publisher's message reaches only the subscriptions matched when it is sent; a recorder
+that discovers a topic a moment later misses it (a one-shot command, say). A node started with
+``wait_for_recorder:=NAME`` holds its output until :func:`recorder_matched` says that the node
+NAME subscribes to each of its topics and that every subscription the graph shows on them is
+matched by its publisher.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Any
+
+
+def recorder_matched(node: Any, publishers: Iterable[Any], recorder: str) -> bool:
+    """True when ``recorder`` (a node name; empty: no wait) has a subscription on the topic of
+    each publisher and each publisher matches every subscription on its topic."""
+    if not recorder:
+        return True
+    for pub in publishers:
+        subs = node.get_subscriptions_info_by_topic(pub.topic_name)
+        if not any(s.node_name == recorder for s in subs):
+            return False
+        if pub.get_subscription_count() < len(subs):
+            return False
+    return True
