@@ -104,3 +104,14 @@ def full_definition(type_name: str) -> str:
     for dep in seen:
         parts.append(f"{SEPARATOR}\nMSG: {dep}\n{msg_text(dep).rstrip(chr(10))}")
     return "\n".join(parts) + "\n"
+
+
+def layout(text: str) -> list[str]:
+    """The declarations of a full definition (every section), without comments and spacing: two
+    definitions with the same layout serialise alike, whatever their comments say."""
+    out = []
+    for line in text.splitlines():
+        body = line.split("#", 1)[0].strip()
+        if body.startswith("MSG:") or (body and set(body) != {"="}):
+            out.append(" ".join(body.split()))
+    return out

@@ -6,8 +6,9 @@ each topic is restored from the bag's offered_qos_profiles; messages go out as t
 bytes. Timing follows the recorded log_time (reception time), as rosbag2 does.
 
 A damaged, truncated or empty bag plays what is intact (rollwing_ros.bag.salvage): every file of a
-split bag, every chunk but the damaged ones. What was skipped is said on stderr, and the exit code
-is then 1; never a traceback.
+split bag, every chunk but the damaged ones. A topic recorded with another definition of its type
+than the installed one (other fields) is not played: its bytes would not decode. What was skipped
+is said on stderr, and the exit code is then 1; never a traceback.
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from rosgraph_msgs.msg import Clock
 
 from rollwing_ros.bag.reader import BagError, mcap_files
 from rollwing_ros.bag.salvage import scan_bag
+from rollwing_ros.interfaces.definitions import DefinitionError, full_definition, layout
 from rollwing_ros.interfaces.qos import offered, parse_profiles
 from rollwing_ros.interfaces.stamps import ns_to_time
 from rollwing_ros.interfaces.types import message_class
@@ -75,10 +77,19 @@ def play(
                 if (topics and ch.topic not in topics) or ch.topic in pubs:
                     continue
                 schema = sc.schemas.get(ch.schema_id)
+                type_name = schema.name if schema else ""
                 try:
-                    cls = message_class(schema.name if schema else "")
-                except (ImportError, AttributeError, ValueError) as err:
+                    cls = message_class(type_name)
+                    installed = layout(full_definition(type_name))
+                except (ImportError, AttributeError, ValueError, DefinitionError) as err:
                     skipped.append(f"{ch.topic}: not played, its type is unknown here ({err})")
+                    pubs[ch.topic] = None
+                    continue
+                if schema is not None and layout(schema.data.decode(errors="replace")) != installed:
+                    skipped.append(
+                        f"{ch.topic}: not played, recorded with another definition of {type_name} "
+                        "than the one installed (its fields differ: the bytes would not decode)"
+                    )
                     pubs[ch.topic] = None
                     continue
                 pubs[ch.topic] = node.create_publisher(cls, ch.topic, restored_qos(ch.metadata))

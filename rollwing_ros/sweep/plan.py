@@ -243,20 +243,28 @@ def _samples(window: float, rate: float) -> int:
 def _check_window(profile: RampProfile, limits: RigLimits) -> list[str]:
     rule = profile.settle
     out = []
-    n_r30a = _samples(rule.window, limits.r30a_rate)
-    if n_r30a < MIN_WINDOW_SAMPLES:
-        out.append(
-            f"settle.window: {_fmt(rule.window)} s at the R30A's {_fmt(limits.r30a_rate)} Hz "
-            f"(twin.r30a.sample_rate) holds {n_r30a} samples, fewer than the "
-            f"{MIN_WINDOW_SAMPLES} a steady point needs"
-        )
-    n_state = _samples(rule.window, limits.state_rate)
-    if n_state < MIN_STATE_SAMPLES:
-        out.append(
-            f"settle.window: {_fmt(rule.window)} s at the tunnel-state rate "
-            f"{_fmt(limits.state_rate)} Hz (state_rate) holds {n_state} samples, fewer than the "
-            f"{MIN_STATE_SAMPLES} the steady-point analysis needs"
-        )
+    for rate, what, source, minimum, why in (
+        (
+            limits.r30a_rate,
+            "the R30A's",
+            "twin.r30a.sample_rate",
+            MIN_WINDOW_SAMPLES,
+            "a steady point needs",
+        ),
+        (
+            limits.state_rate,
+            "the tunnel-state rate",
+            "state_rate",
+            MIN_STATE_SAMPLES,
+            "the steady-point analysis needs",
+        ),
+    ):
+        n = _samples(rule.window, rate)
+        if n < minimum:
+            out.append(
+                f"settle.window: {_fmt(rule.window)} s at {what} {_fmt(rate)} Hz ({source}) "
+                f"holds {n} samples, fewer than the {minimum} {why}"
+            )
     if rule.dwell + rule.window > rule.max_wait + _EPS:
         out.append(
             f"settle.window: dwell {_fmt(rule.dwell)} s + window {_fmt(rule.window)} s = "

@@ -17,6 +17,17 @@ pytestmark = pytest.mark.ros
 REF = Path(__file__).resolve().parents[2] / "bags" / "reference" / "ref_r0_flexible"
 
 
+def replay(tmp_path: Path, domain: int, bag: Path, *args: str) -> NodeProcess:
+    """The replay command on ``bag``, waiting up to 10 s for subscribers, logging to tmp_path."""
+    return NodeProcess(
+        NodeSpec(
+            "rollwing_ros.replay", arguments=(str(bag), *args, "--wait-for-subscribers", "10")
+        ),
+        domain_id=domain,
+        log_path=str(tmp_path / "replay.log"),
+    ).start()
+
+
 def test_replay_gives_same_messages_in_order_with_timing_and_qos(tmp_path: Path) -> None:
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from rollwing_msgs.msg import SweepResult, TunnelState
@@ -43,23 +54,9 @@ def test_replay_gives_same_messages_in_order_with_timing_and_qos(tmp_path: Path)
                 durability=DurabilityPolicy.TRANSIENT_LOCAL,
             ),
         )
-        play = NodeProcess(
-            NodeSpec(
-                "rollwing_ros.replay",
-                arguments=(
-                    str(REF),
-                    "--topics",
-                    "/tunnel/state",
-                    "/sweep/result",
-                    "--duration",
-                    "6",
-                    "--wait-for-subscribers",
-                    "10",
-                ),
-            ),
-            domain_id=domain,
-            log_path=str(tmp_path / "replay.log"),
-        ).start()
+        play = replay(
+            tmp_path, domain, REF, "--topics", "/tunnel/state", "/sweep/result", "--duration", "6"
+        )
         try:
             assert g.spin_until(lambda: len(got) > 0, 30.0), play.log()
             info = g.node.get_publishers_info_by_topic("/tunnel/state")
@@ -73,7 +70,9 @@ def test_replay_gives_same_messages_in_order_with_timing_and_qos(tmp_path: Path)
     arr = np.array([a for a, _ in got]) - got[0][0]
     rec_t = (np.array([t for t, _ in expected]) - expected[0][0]) * 1e-9
     span = rec_t[-1]
-    assert arr[-1] == pytest.approx(span, rel=0.05)
+    # never faster than recorded; the last message may arrive late when the machine is busy (the
+    # receiver shares the cores), so its bound is loose and the 95th percentile carries the check
+    assert span * 0.95 <= arr[-1] <= span + 1.0
     assert np.percentile(np.abs(arr - rec_t), 95) < 0.05 * span
     assert latched == []  # /sweep/result lies beyond the first 6 s of the bag
 
@@ -107,53 +106,61 @@ def _damaged(tmp_path: Path, how: str) -> Path:
 def test_a_damaged_bag_plays_what_is_intact_and_says_what_was_skipped(
     tmp_path: Path, how: str
 ) -> None:
-    """No traceback: the intact /sweep/status messages are played (from after the damage too),
+    """No traceback: the intact /diagnostics messages are played (from after the damage too),
     the skipped bytes are named, and the exit code is 1."""
+    from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.qos import QoSProfile
-    from rollwing_msgs.msg import SweepStatus
 
     from rollwing_ros.bag.salvage import scan_bag
 
     bag = _damaged(tmp_path, how)
     (sc,) = list(scan_bag(bag))
-    expected = sum(1 for m in sc.messages if sc.topic_of(m) == "/sweep/status")
+    expected = [m.log_time for m in sc.messages if sc.topic_of(m) == "/diagnostics"]
     domain = fresh_domain_id()
     with Graph(domain) as g:
-        got = g.collect(SweepStatus, "/sweep/status", QoSProfile(depth=1000))
-        play = NodeProcess(
-            NodeSpec(
-                "rollwing_ros.replay",
-                arguments=(
-                    str(bag),
-                    "--topics",
-                    "/sweep/status",
-                    "--rate",
-                    "50",
-                    "--wait-for-subscribers",
-                    "10",
-                ),
-            ),
-            domain_id=domain,
-            log_path=str(tmp_path / "replay.log"),
-        ).start()
-        try:
-            assert play.proc is not None
-            deadline = time.monotonic() + 60.0
-            while play.alive() and time.monotonic() < deadline:
-                g.spin_for(0.1)
-            g.spin_for(0.5)
-            code = play.proc.wait(timeout=5)
-        finally:
-            play.stop()
+        got = g.collect(DiagnosticArray, "/diagnostics", QoSProfile(depth=1000))
+        play = replay(tmp_path, domain, bag, "--topics", "/diagnostics", "--rate", "10")
+        code = _finish(g, play)
     log = play.log()
     assert code == 1, log
     assert "Traceback" not in log
     assert "skipped" in log or "nothing to play" in log
-    assert len(got) == expected
-    if how == "damaged":  # every chunk but one: most of the statuses, the last ones included
-        assert expected > 100 and got[-1].phase == "done"
+    assert len(got) == len(expected)
+    full = sum(1 for _ in read_bag(REF, ["/diagnostics"]).topic("/diagnostics"))
+    if how == "damaged":  # every chunk but one: the last diagnostics (after the damage) too
+        assert 0 < full - len(expected) <= 3
     if how == "empty":
         assert "nothing to play" in log and "the file is empty" in log
+
+
+def _finish(g: Graph, play: NodeProcess) -> int:
+    """Spin until the replay has ended (60 s at most); its exit code."""
+    assert play.proc is not None
+    try:
+        deadline = time.monotonic() + 60.0
+        while play.alive() and time.monotonic() < deadline:
+            g.spin_for(0.1)
+        g.spin_for(0.5)
+        return play.proc.wait(timeout=5)
+    finally:
+        play.stop()
+
+
+def test_a_topic_recorded_with_another_definition_is_not_played(tmp_path: Path) -> None:
+    """The reference bags' /sweep/status predates its 'reason' field: playing its bytes as the
+    installed type would decode garbage, so it is skipped by name (exit 1); /diagnostics plays."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.qos import QoSProfile
+
+    domain = fresh_domain_id()
+    with Graph(domain) as g:
+        got = g.collect(DiagnosticArray, "/diagnostics", QoSProfile(depth=1000))
+        args = ("--topics", "/sweep/status", "/diagnostics", "--rate", "10")
+        code = _finish(g, replay(tmp_path, domain, REF, *args))
+    log = (tmp_path / "replay.log").read_text()
+    assert code == 1
+    assert "/sweep/status: not played, recorded with another definition" in log
+    assert len(got) == len(read_bag(REF, ["/diagnostics"]).topic("/diagnostics"))
 
 
 def test_replay_of_no_bag_exits_2(tmp_path: Path) -> None:

@@ -53,9 +53,10 @@ uint64 commands_dropped
 
 # The reason the last command or parameter change was rejected (empty: none yet).
 string last_rejection
-# Who sent that command, and its sequence number (empty and 0 for a parameter change or an
-# anonymous command): a controller sees from these that its own command was refused.
+# Who sent that command (empty for a parameter change or an anonymous command): a controller
+# sees from this and the sequence number that its own command was refused.
 string last_rejected_controller
+# The sequence number of that command (0: none given).
 uint64 last_rejected_sequence
 
 # Process id of the twin that publishes this (for spotting a second twin on the domain).
