@@ -145,7 +145,7 @@ class SweepNode(Node):
 
     def on_safety(self, msg: SafetyStatus) -> None:
         """The rig's limits in force (checked before the start) and its rejections."""
-        if self.failed:
+        if self.failed or self.sweep.done:
             return
         if self.rejected_before is None:
             self.rejected_before = msg.commands_rejected
@@ -305,7 +305,8 @@ class SweepNode(Node):
             self.get_logger().warning(
                 "the rig's state did not show one surface setting and spring for the whole "
                 f"sweep ({self.applied.samples} wing states while measuring): the result's "
-                "eta_te and gearing_ratio are NaN where it varied or was not seen"
+                "eta_te and gearing_ratio are NaN where it varied or was not seen (and "
+                "spring_locked is the profile's where no state was seen)"
             )
         r.start_speed, r.stop_speed = s.start_speed, s.stop_speed
         r.friction_band_rising, r.friction_band_falling = list(s.band_rising), list(s.band_falling)

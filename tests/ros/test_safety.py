@@ -22,6 +22,7 @@ from rollwing_ros.interfaces.stamps import header_seconds
 from rollwing_ros.ros import qos
 from rollwing_ros.ros.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.launch import NodeProcess, NodeSpec, ros_env
+from rollwing_ros.ros.recorder import LINGER
 from rollwing_ros.ros.supervision import supervised_processes
 
 pytestmark = pytest.mark.ros
@@ -78,10 +79,12 @@ def test_a_killed_controller_leaves_the_tunnel_running_down(tmp_path: Path) -> N
             assert g.spin_until(lambda: tunnel and tunnel[-1].airspeed > 24.5, 30.0), sim.log()
             assert status[-1].tunnel_owner == "ctl"
             os.kill(ctl.pid, signal.SIGKILL)
-            t_kill = time.monotonic()
-            # lease 2 s, then the run-down from 25 m/s at 10 m/s^2 through a 0.2 s lag
-            assert g.spin_until(lambda: tunnel[-1].airspeed < 0.1, 2.0 + 2.5 + 3.0), sim.log()
-            t_safe = time.monotonic() - t_kill
+            t_kill = header_seconds(tunnel[-1])  # the twin's time (it lags the wall when busy)
+            # lease 2 s, then the run-down from 25 m/s at 10 m/s^2 through a 0.2 s lag; the wall
+            # deadline only keeps a broken twin from hanging the test
+            assert g.spin_until(lambda: tunnel[-1].airspeed < 0.1, 60.0), sim.log()
+            at_rest = next(m for m in tunnel if header_seconds(m) > t_kill and m.airspeed < 0.1)
+            t_safe = header_seconds(at_rest) - t_kill
             assert status[-1].state == SafetyStatus.STATE_WATCHDOG
             assert "no fresh tunnel command for 2 s" in status[-1].reason
             assert status[-1].watchdog_events == 1 and status[-1].tunnel_owner == ""
@@ -89,7 +92,7 @@ def test_a_killed_controller_leaves_the_tunnel_running_down(tmp_path: Path) -> N
         if ctl is not None:
             ctl.kill()
         sim.stop()
-    print(f"\nkilled controller at 25 m/s: tunnel at rest {t_safe:.2f} s after the kill")
+    print(f"\nkilled controller at 25 m/s: tunnel at rest {t_safe:.2f} s of the twin's time later")
     assert 2.0 < t_safe < 7.5
     assert "watchdog: no fresh tunnel command" in sim.log()
 
@@ -311,7 +314,9 @@ def test_a_killed_experiment_leaves_no_process_and_the_tunnel_at_rest(tmp_path: 
         for pid in supervised_processes(exp.pid):
             os.kill(pid, signal.SIGKILL)
     print(f"\nexperiment SIGKILLed: its {len(children)} children gone after {gone:.2f} s")
-    assert gone < 2.0, f"children left after {gone:.1f} s"
+    # by design the last to go is the recorder, after at most LINGER s of the twin's run-down;
+    # allow 1 s more for the processes' own shutdown on a busy machine
+    assert gone < LINGER + 1.0, f"children left after {gone:.1f} s"
     sim_log = (logs / "sim.log").read_text()
     assert "EMERGENCY STOP: the supervising process" in sim_log
     assert "supervisor gone: tunnel at 0.00 m/s" in sim_log
