@@ -18,9 +18,7 @@ from typing import Any
 from mcap.records import Schema
 
 from rollwing_ros.bag.salvage import Scan, bag_files, scan_bag
-
-#: The separator of the dependent definitions in a ros2msg schema (as rosbag2 writes it).
-SEPARATOR = "=" * 80 + "\n"
+from rollwing_ros.interfaces.definitions import SEPARATOR
 
 
 class BagError(RuntimeError):
@@ -136,7 +134,7 @@ def typestore_for(schema: Schema) -> Any:
     from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
     store = get_typestore(Stores.EMPTY)
-    parts = schema.data.decode().split(SEPARATOR)
+    parts = schema.data.decode().split(SEPARATOR + "\n")
     types = dict(get_types_from_msg(parts[0], schema.name))
     for part in parts[1:]:
         head, _, body = part.partition("\n")
