@@ -7,8 +7,8 @@ extracts the steady points: one per airspeed setpoint, the mean roll rate over t
 It then computes start, stop, friction-band and reversal speeds (rollwing_ros.sweep.summary),
 sets them beside the sweep result recorded in the bag and the paper's printed speeds, and draws
 roll rate against U in the manner of Figs. 10-17 with the model's steady curves with and without
-friction. Writes comparison.png, comparison.md and comparison.json in --out (default: the first
-bag's directory). A truncated or corrupted bag is reported, and every intact chunk is used.
+friction. Writes comparison.png (and .svg), comparison.md and comparison.json in --out (default: the
+first bag's directory); with several bags a progress line counts them and estimates the time left. A truncated or corrupted bag is reported, and every intact chunk is used.
 
 A sweep that is not whole (no sweep result, a failed sweep, fewer steady points than its profile
 has) is said to be incomplete in the output, the table ("incomplete" lines) and the JSON
@@ -21,10 +21,26 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
+from typing import Any
 
 from rollwing_ros.analysis.report import analyse, write
+from rollwing_ros.sweep.progress import Progress
 from rollwing_ros.validation import paper
+
+
+def analyse_all(bags: list[str], window: float, quiet: bool) -> list[dict[str, Any]]:
+    """Each bag analysed, with a progress line (bags done, time left) on stderr."""
+    progress = Progress(total=len(bags))
+    progress.update(0, time.monotonic())
+    results = []
+    for i, bag in enumerate(bags):
+        if not quiet and len(bags) > 1:
+            print(f"compare: bag {i + 1} ({progress.text()}): {bag}", file=sys.stderr)
+        results.append(analyse(bag, window, paper.EXPERIMENT))
+        progress.update(i + 1, time.monotonic())
+    return results
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -38,13 +54,14 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--window", type=float, default=1.0, help="averaging window before each setpoint change, s"
     )
+    ap.add_argument("--quiet", action="store_true", help="no progress line")
     ap.add_argument(
         "--accept-partial",
         action="store_true",
         help="exit 0 for an incomplete sweep too (it is still marked incomplete)",
     )
     args = ap.parse_args(argv)
-    results = [analyse(b, args.window, paper.EXPERIMENT) for b in args.bags]
+    results = analyse_all(args.bags, args.window, args.quiet)
     out = args.out or (
         Path(args.bags[0]) if Path(args.bags[0]).is_dir() else Path(args.bags[0]).parent
     )
@@ -55,7 +72,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{res['bag']}: {len(res['points'])} steady points; extracted {res.get('extracted')}")
         for why in res["incomplete"]:
             print(f"compare: {res['bag']}: INCOMPLETE: {why}", file=sys.stderr)
-    print(f"wrote {out / 'comparison.png'}, {out / 'comparison.md'}, {out / 'comparison.json'}")
+    print(
+        f"wrote {out / 'comparison.png'} (.svg), {out / 'comparison.md'}, {out / 'comparison.json'}"
+    )
     if not any(r["points"] for r in results):
         return 1
     incomplete = [r for r in results if not r["complete"]]

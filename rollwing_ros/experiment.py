@@ -21,10 +21,8 @@ from pathlib import Path
 from rollwing_ros.analysis.report import analyse, write
 from rollwing_ros.ros.experiment import ExperimentFailed, run
 from rollwing_ros.ros.launch import parse_assignments
-from rollwing_ros.sweep.profile import ProfileError, load_profile
+from rollwing_ros.sweep.profile import ProfileError, load_profile, shipped_profiles
 from rollwing_ros.validation import paper
-
-REPO = Path(__file__).resolve().parent.parent
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -36,10 +34,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--profile",
         default="r0_flexible",
-        help="ramp profile: a name in scripts/profiles or a path",
+        help=f"ramp profile: a shipped one by name ({', '.join(shipped_profiles())}) or the path "
+        "of your own YAML file",
     )
     ap.add_argument("--name", default=None, help="bag name (default: <profile>_<date-time>)")
-    ap.add_argument("--bags", type=Path, default=REPO / "bags", help="directory for bags")
+    ap.add_argument(
+        "--bags", type=Path, default=Path("bags"), help="directory for bags (default: ./bags)"
+    )
     ap.add_argument("--r30a-rate", type=float, default=1000.0, help="R30A sample rate, Hz")
     ap.add_argument("--timeout", type=float, default=600.0, help="give up after this many seconds")
     ap.add_argument(

@@ -12,6 +12,7 @@ from rollwing_ros.analysis.model_curves import fixed_curves, model_curves
 
 
 def draw(results: list[dict[str, Any]], path: Path) -> None:
+    """The figure at ``path`` (PNG) and beside it as SVG (same name, ``.svg``)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -97,4 +98,5 @@ def draw(results: list[dict[str, Any]], path: Path) -> None:
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
+    fig.savefig(path.with_suffix(".svg"))
     plt.close(fig)

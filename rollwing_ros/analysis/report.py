@@ -141,7 +141,7 @@ def markdown(results: list[dict[str, Any]]) -> str:
 
 
 def write(results: list[dict[str, Any]], out: Path) -> None:
-    """comparison.json, comparison.md and comparison.png in ``out``."""
+    """comparison.json, comparison.md, comparison.png and comparison.svg in ``out``."""
     out.mkdir(parents=True, exist_ok=True)
     (out / "comparison.json").write_text(json.dumps(results, indent=2, default=str) + "\n")
     (out / "comparison.md").write_text(markdown(results))

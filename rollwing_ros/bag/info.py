@@ -140,13 +140,13 @@ def _from_summary(f: Path) -> FileSummary | None:
 def _from_scan(f: Path, meta: dict[str, Any] | None) -> FileSummary:
     sc = scan(f, channel_hint(meta, f.name))
     topics: dict[str, TopicSummary] = {}
-    for ch in sc.channels.values():
+    for cid, n in sc.channel_counts().items():
+        ch = sc.channels[cid]
         schema = sc.schemas.get(ch.schema_id)
-        topics.setdefault(
+        t = topics.setdefault(
             ch.topic, TopicSummary(ch.topic, schema.name if schema else "", 0, _qos(ch.metadata))
         )
-    for m in sc.messages:
-        topics[sc.channels[m.channel_id].topic].count += 1
+        t.count += n
     times = [m.log_time for m in sc.messages]
     return FileSummary(
         f,

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from rollwing_ros.bag.salvage import Scan, bag_files, channel_hint, read_metadata, scan
+from rollwing_ros.bag.salvage import Scan, read_metadata, scan_bag
 from rollwing_ros.bag.writer import CHANNELS_KEY, ROS_DISTRO, BagWriter, write_metadata_file
 from rollwing_ros.interfaces.qos import parse_profiles
 
@@ -39,9 +39,9 @@ class Mended:
 
 
 def _scans(path: Path) -> tuple[list[Scan], dict[str, Any] | None]:
-    files = bag_files(path)
-    meta = read_metadata(files[0].parent) if path.is_dir() else None
-    return [scan(f, channel_hint(meta, f.name)) for f in files], meta
+    """The scan of every file of the bag, and its metadata.yaml as it was."""
+    meta = read_metadata(path) if path.is_dir() else None
+    return list(scan_bag(path, meta)), meta
 
 
 def _topic(sc: Scan, cid: int) -> tuple[str, str, list[dict[str, Any]], str, str]:
@@ -71,9 +71,7 @@ def reindex(bag: str | Path) -> Mended:
     }
     custom = {k: v for k, v in custom.items() if not k.startswith(CHANNELS_KEY)}
     for sc in scans:
-        counts: dict[int, int] = {}
-        for m in sc.messages:
-            counts[m.channel_id] = counts.get(m.channel_id, 0) + 1
+        counts = sc.channel_counts()
         for cid in sc.channels:
             name, type_name, qos, type_hash, _ = _topic(sc, cid)
             t = topics.setdefault(

@@ -124,6 +124,13 @@ class Scan:
     def topic_of(self, message: Message) -> str:
         return self.channels[message.channel_id].topic
 
+    def channel_counts(self) -> dict[int, int]:
+        """The messages read of each channel id (0 for a channel without any)."""
+        counts = dict.fromkeys(self.channels, 0)
+        for m in self.messages:
+            counts[m.channel_id] = counts.get(m.channel_id, 0) + 1
+        return counts
+
 
 def _parse(data: bytes | memoryview, pos: int) -> tuple[int, int, Any]:
     """The record at ``pos``: (opcode, total length, parsed record); raises BadRecord."""
@@ -415,10 +422,12 @@ def channel_hint(meta: dict[str, Any] | None, file_name: str) -> dict[int, tuple
     return out
 
 
-def scan_bag(path: str | Path) -> Iterator[Scan]:
-    """:func:`scan` of every file of a bag, in order, with the hints of its metadata.yaml."""
+def scan_bag(path: str | Path, meta: dict[str, Any] | None = None) -> Iterator[Scan]:
+    """:func:`scan` of every file of a bag, in order, with the hints of its metadata.yaml
+    (``meta``, if the caller has read it already)."""
     files = bag_files(path)
-    meta = read_metadata(files[0].parent) if Path(path).is_dir() else None
+    if meta is None and Path(path).is_dir():
+        meta = read_metadata(files[0].parent)
     for f in files:
         yield scan(f, channel_hint(meta, f.name))
 

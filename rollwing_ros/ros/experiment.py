@@ -26,11 +26,17 @@ from rollwing_ros.ros.launch import NodeProcess, NodeSpec
 from rollwing_ros.ros.recorder import recorded_count
 from rollwing_ros.ros.supervision import supervised_env
 from rollwing_ros.sweep.plan import require_runnable, rig_limits
-from rollwing_ros.sweep.profile import load_profile
+from rollwing_ros.sweep.profile import load_profile, profile_path
+from rollwing_ros.sweep.progress import Progress
 
 #: The twin as a recorded tunnel test runs it: owning the clock (sim time), starting in real time,
 #: its sensor streams reliable so that the recorder loses nothing.
 TWIN_PARAMETERS: dict[str, Any] = {"own_clock": True, "time_scale": 1.0, "reliable_sensors": True}
+
+
+#: How long the twin may take to come up, s: the first start of a fresh install compiles the numba
+#: kernels (about 17 s on this machine, more when it is busy; later starts take about 2 s).
+TWIN_START_TIMEOUT = 120.0
 
 
 def twin(parameters: Mapping[str, Any] | None = None) -> NodeSpec:
@@ -108,7 +114,8 @@ def run(
         NodeSpec(
             "rollwing_ros.sweep_node",
             parameters={
-                "profile": profile,
+                # a user's file by its absolute path: the child's working directory may differ
+                "profile": str(profile_path(profile).resolve()),
                 "wait_for_recorder": "rollwing_recorder",
                 **({"rig_config": config} if config else {}),
             },
@@ -154,8 +161,10 @@ def run(
                 check()
                 return all(g.node.count_subscribers(t) >= 1 for t in ("/r30a", "/tunnel/state"))
 
-            if not g.spin_until(recorder_ready, 30.0):
-                raise ExperimentFailed("the recorder did not subscribe to the twin within 30 s")
+            if not g.spin_until(recorder_ready, TWIN_START_TIMEOUT):
+                raise ExperimentFailed(
+                    f"the recorder did not subscribe to the twin within {TWIN_START_TIMEOUT:.0f} s"
+                )
             if "gearing node" in procs:
                 procs["gearing node"].start()
 
@@ -188,18 +197,14 @@ def run(
                 )
             set_time_scale(g, 0.0)
             last = ""
+            progress = Progress(total=len(prof.points()))
             while not results:
                 check()
                 if time.monotonic() - t0 > timeout:
                     raise ExperimentFailed(f"no sweep result after {timeout:.0f} s")
                 g.spin_until(lambda: bool(results), 0.5)
                 if status and not quiet:
-                    s = status[-1]
-                    line = (
-                        f"\r[{time.monotonic() - t0:5.1f} s] {prof.name}: {s.phase:<9} point "
-                        f"{s.point_index + 1:3d}/{s.point_count} U = {s.airspeed:5.2f} m/s "
-                        f"(set {s.airspeed_setpoint:5.2f}) p = {-s.roll_rate:+7.3f} rad/s"
-                    )
+                    line = progress_line(status[-1], progress, prof.name, time.monotonic() - t0)
                     if line != last:
                         print(line, end="", flush=True)
                         last = line
@@ -217,6 +222,17 @@ def run(
             f"the recorder failed (code {rec.proc.returncode}):\n{rec.log()[-2000:]}"
         )
     return bag_dir
+
+
+def progress_line(s: Any, progress: Progress, name: str, elapsed: float) -> str:
+    """The experiment's progress line from a SweepStatus: phase, points done and the time left,
+    airspeed and roll rate (paper sign)."""
+    progress.update(int(s.point_index), time.monotonic())
+    return (
+        f"\r[{elapsed:5.1f} s] {name}: {s.phase:<9} point {s.point_index + 1:3d} "
+        f"({progress.text()}) U = {s.airspeed:5.2f} m/s (set {s.airspeed_setpoint:5.2f}) "
+        f"p = {-s.roll_rate:+7.3f} rad/s   "
+    )
 
 
 def wait_until_recorded(

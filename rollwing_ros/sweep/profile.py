@@ -1,4 +1,8 @@
-"""Ramp profiles (YAML in scripts/profiles/): the tunnel speeds up and then down, with settle rules.
+"""Ramp profiles (YAML): the tunnel speeds up and then down, with settle rules.
+
+The shipped profiles are package data in ``rollwing_ros/profiles/`` (:func:`shipped_profiles`);
+``load_profile("r0_flexible")`` takes one of them by name, ``load_profile("my/ramp.yaml")`` a
+user's own file.
 
 Schema (units stated on every dimensional value)::
 
@@ -32,7 +36,8 @@ import numpy as np
 from rollwing_ros.aeroelastic.units import to_si
 from rollwing_ros.config.yamlfile import read_mapping, resolve
 
-PROFILE_DIR = Path(__file__).resolve().parents[2] / "scripts" / "profiles"
+#: The shipped profiles (package data, installed with the package).
+PROFILE_DIR = Path(__file__).resolve().parents[1] / "profiles"
 
 #: Most points a profile may have, in each branch and in total ((up + down) x repeats). The paper's
 #: sweeps have 57 + 58 points (0.5 m/s steps, 4..32..3 m/s); 2000 is 17 such sweeps, hours of
@@ -141,13 +146,34 @@ def _check_total(prof: RampProfile) -> None:
         )
 
 
+def shipped_profiles() -> list[str]:
+    """The names of the shipped profiles, sorted."""
+    return sorted(f.stem for f in PROFILE_DIR.glob("*.yaml"))
+
+
+def profile_path(name_or_path: str | Path) -> Path:
+    """The file of a profile: a bare name (no suffix, no directory) is a shipped profile, anything
+    else a path.
+
+    Raises:
+        ProfileError: for a name that is not shipped (listing those that are).
+    """
+    p = resolve(name_or_path, PROFILE_DIR)
+    if p.parent == PROFILE_DIR and not p.exists():
+        raise ProfileError(
+            f"no shipped profile {Path(name_or_path).name!r}; shipped: "
+            f"{', '.join(shipped_profiles())} (or give the path of a YAML file)"
+        )
+    return p
+
+
 def load_profile(path: str | Path) -> RampProfile:
-    """Load and validate a ramp profile; a bare name is looked up in scripts/profiles/.
+    """Load and validate a ramp profile: a shipped one by name, or a file by its path.
 
     Raises:
         ProfileError: naming the file and what is wrong.
     """
-    p = resolve(path, PROFILE_DIR)
+    p = profile_path(path)
     raw = read_mapping(p, ProfileError)
     try:
         s = raw.get("settle", {}) or {}

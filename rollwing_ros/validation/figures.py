@@ -1,4 +1,5 @@
-"""Figures of the reproduction (PNG), drawn with matplotlib's Agg backend."""
+"""Figures of the reproduction, drawn with matplotlib's Agg backend: each as PNG (what the report
+embeds) and as SVG beside it (vector, for papers and slides)."""
 
 from __future__ import annotations
 
@@ -22,6 +23,7 @@ def _save(fig: Any, out: Path, name: str) -> str:
     path = out / name
     fig.tight_layout()
     fig.savefig(path, dpi=110)
+    fig.savefig(path.with_suffix(".svg"))
     plt.close(fig)
     return name
 

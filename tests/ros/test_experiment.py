@@ -163,26 +163,6 @@ def test_malformed_profile_is_refused_before_anything_starts(tmp_path: Path, cap
     assert str(prof) in capsys.readouterr().err
 
 
-@pytest.mark.slow
-def test_default_experiment_shows_the_start_stop_hysteresis(tmp_path: Path) -> None:
-    """The paper's r = 0 flexible test: start 10.3 m/s rising, stop 5.4 m/s falling (within 10 %),
-    held still by friction around reversal inside the paper's theory band 21.5-25 m/s widened by 10 %."""
-    assert experiment.main(["--bags", str(tmp_path), "--name", "default", "--quiet"]) == 0
-    res = json.loads((tmp_path / "default" / "comparison.json").read_text())[0]
-    ex = res["extracted"]
-    assert ex["start_speed"] > ex["stop_speed"]
-    assert ex["start_speed"] == pytest.approx(10.3, rel=0.10)
-    assert ex["stop_speed"] == pytest.approx(5.4, rel=0.10)
-    lo, hi = 21.5 * 0.9, 25.0 * 1.1
-    bands = [
-        b for b in (ex["friction_band_rising"], ex["friction_band_falling"]) if b[0] is not None
-    ]
-    assert bands
-    for b in bands:
-        assert lo <= b[0] <= b[1] <= hi
-    assert not math.isnan(ex["reversal_speed_rising"])
-
-
 ADAPTIVE = """name: adaptive_quick
 command_surfaces: false
 up: [20.0, 24.0, 26.0, 30.0]

@@ -20,7 +20,7 @@ from rollwing_ros.sweep.plan import (
 )
 from rollwing_ros.sweep.profile import MAX_POINTS, PROFILE_DIR, RampProfile, load_profile
 
-#: scripts/profiles/r0_flexible.yaml, field by field (each test changes one or two).
+#: rollwing_ros/profiles/r0_flexible.yaml, field by field (each test changes one or two).
 R0_FLEXIBLE = {
     "name": "bad",
     "eta_te": "{value: 5.0, unit: deg}",

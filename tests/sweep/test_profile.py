@@ -115,3 +115,26 @@ def test_shipped_profiles_are_within_max_points() -> None:
     for path in PROFILE_DIR.glob("*.yaml"):
         prof = load_profile(path)
         assert 0 < len(prof.points()) <= MAX_POINTS, path.name
+
+
+def test_a_shipped_profile_is_package_data() -> None:
+    from rollwing_ros.sweep.profile import shipped_profiles
+
+    assert PROFILE_DIR.parent.name == "rollwing_ros" and PROFILE_DIR.name == "profiles"
+    names = shipped_profiles()
+    assert {"r0_flexible", "r1_rigid", "ref_r0_flexible", "adaptive_max_roll"} <= set(names)
+
+
+def test_an_unknown_name_lists_the_shipped_profiles() -> None:
+    with pytest.raises(ProfileError, match="no shipped profile 'r0_flexibel'") as err:
+        load_profile("r0_flexibel")
+    assert "r0_flexible" in str(err.value) and "path of a YAML file" in str(err.value)
+
+
+def test_a_users_own_file_by_its_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    (tmp_path / "ramp.yaml").write_text("name: mine\nup: [5, 6]\ndown: [6, 5]\n")
+    assert load_profile(tmp_path / "ramp.yaml").name == "mine"
+    monkeypatch.chdir(tmp_path)
+    assert load_profile("ramp.yaml").up == (5.0, 6.0)  # relative to the working directory
+    with pytest.raises(ProfileError, match="cannot read"):
+        load_profile("missing.yaml")
