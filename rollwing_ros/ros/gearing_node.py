@@ -17,7 +17,6 @@ import time
 from typing import Any
 
 import numpy as np
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.node import Node
 from rollwing_msgs.msg import GearingSchedule, SurfaceCommand, TunnelState
 from rollwing_msgs.srv import ClaimControl
@@ -28,50 +27,75 @@ from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
 from rollwing_ros.control.gearing_controller import GearingController, GearingSettings
 from rollwing_ros.interfaces.stamps import header_seconds
 from rollwing_ros.ros import qos
+from rollwing_ros.ros.node_cli import NodeCli
+from rollwing_ros.ros.node_params import NodeParam, declare
 from rollwing_ros.ros.recorded import recorder_matched
 from rollwing_ros.ros.runner import run_node
 
-PARAMS = {
-    "mode": ("max_roll", "max_roll or least_deflection", None),
-    "eta_te_max": (math.radians(5.0), "trailing-edge deflection limit, rad", (1e-4, 0.785)),
-    "eta_le_max": (math.radians(5.0), "leading-edge deflection limit, rad", (1e-4, 0.785)),
-    "target_roll_rate": (
+NODE_NAME = "rollwing_gearing"
+
+#: The gearing node's parameters (all read at start-up).
+PARAMS: tuple[NodeParam, ...] = (
+    NodeParam("mode", "max_roll", "max_roll or least_deflection"),
+    NodeParam(
+        "eta_te_max", math.radians(5.0), "trailing-edge deflection limit", 1e-4, 0.785, unit="rad"
+    ),
+    NodeParam(
+        "eta_le_max", math.radians(5.0), "leading-edge deflection limit", 1e-4, 0.785, unit="rad"
+    ),
+    NodeParam(
+        "target_roll_rate",
         3.0,
-        "roll rate for least_deflection, rad/s (paper sign)",
-        (-100.0, 100.0),
+        "roll rate for least_deflection (paper sign)",
+        -100.0,
+        100.0,
+        unit="rad/s",
     ),
-    "rate_limit": (math.radians(20.0), "surface rate limit, rad/s", (1e-4, 100.0)),
-    "hysteresis": (0.5, "airspeed hysteresis around a switching speed, m/s", (0.0, 10.0)),
-    "stale_timeout": (
+    NodeParam("rate_limit", math.radians(20.0), "surface rate limit", 1e-4, 100.0, unit="rad/s"),
+    NodeParam(
+        "hysteresis",
+        0.5,
+        "airspeed hysteresis around a switching speed",
+        0.0,
+        10.0,
+        unit="m/s",
+    ),
+    NodeParam(
+        "stale_timeout",
         1.0,
-        "hold the command when no airspeed came for this long, s (wall)",
-        (0.01, 60.0),
+        "hold the command when no airspeed came for this long (wall time)",
+        0.01,
+        60.0,
+        unit="s",
     ),
-    "config": ("experimental_rig", "rig configuration the schedule is computed for", None),
-    "u_min": (3.0, "lowest airspeed of the schedule grid, m/s", (0.5, 200.0)),
-    "u_max": (40.0, "highest airspeed of the schedule grid, m/s", (0.5, 200.0)),
-    "wait_for_recorder": (
+    NodeParam("config", "experimental_rig", "rig configuration the schedule is computed for"),
+    NodeParam("u_min", 3.0, "lowest airspeed of the schedule grid", 0.5, 200.0, unit="m/s"),
+    NodeParam("u_max", 40.0, "highest airspeed of the schedule grid", 0.5, 200.0, unit="m/s"),
+    NodeParam(
+        "wait_for_recorder",
         "",
         "send no command until this node (the recorder) is matched on our topics (empty: no wait)",
-        None,
     ),
-}
+)
+
+CLI = NodeCli(
+    NODE_NAME,
+    "rollwing_ros.gearing_node",
+    "Adaptive gearing of the control surfaces (node rollwing_gearing): it computes the gearing "
+    "schedule for the rig configuration, claims the surfaces at the twin, and from the "
+    "measured airspeed on /tunnel/state publishes /surfaces/command (with hysteresis at the "
+    "switching speeds, rate limits, and a hold on a NaN or stale airspeed) and the latched "
+    "/gearing/schedule.",
+    lambda: [("parameters", PARAMS)],
+)
 
 
 class GearingNode(Node):
     """Schedules eta_te and eta_le with the measured airspeed."""
 
     def __init__(self) -> None:
-        super().__init__("rollwing_gearing")
-        v = {}
-        for name, (default, desc, rng) in PARAMS.items():
-            d = ParameterDescriptor(description=desc, read_only=True)
-            if rng is not None:
-                d.floating_point_range = [
-                    FloatingPointRange(from_value=rng[0], to_value=rng[1], step=0.0)
-                ]
-            self.declare_parameter(name, default, d)
-            v[name] = self.get_parameter(name).value
+        super().__init__(NODE_NAME)
+        v = declare(self, PARAMS)
         cfg = load_config(v["config"])
         model = SteadyAeroelastic(cfg.build_lattice(), cfg.elastic_axis)
         u = np.linspace(float(v["u_min"]), float(v["u_max"]), 371)
@@ -175,8 +199,8 @@ class GearingNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point."""
-    return run_node(GearingNode, "rollwing_gearing", argv, (ConfigError, ValueError))
+    """Entry point (``argv`` as sys.argv: ``-h``/``--dump-params FILE`` before ``--ros-args``)."""
+    return run_node(GearingNode, NODE_NAME, argv, (ConfigError, ValueError), cli=CLI)
 
 
 if __name__ == "__main__":

@@ -16,6 +16,7 @@ from rollwing_ros.aeroelastic.config import RigConfig
 from rollwing_ros.rig.rig import CommandRejected
 from rollwing_ros.rig.safety import Interlock
 from rollwing_ros.rig.twin_config import TwinConfig
+from rollwing_ros.ros.node_params import NodeParam
 
 #: How a run-time change of a parameter reaches the running rig, through its interlock (which
 #: validates it and raises CommandRejected with the reason).
@@ -37,22 +38,19 @@ class ParamSpec:
     get: Callable[[RigConfig, TwinConfig], Any]
     put: Callable[[RigConfig, TwinConfig, Any], tuple[RigConfig, TwinConfig]]
     apply: Apply | None = None
+    unit: str = ""
 
     @property
     def runtime(self) -> bool:
         return self.apply is not None
 
-
-@dataclass(frozen=True)
-class NodeParam:
-    """One parameter of the node itself (time, publishing), not of the rig configuration."""
-
-    name: str
-    default: Any
-    description: str
-    lo: float | None = None
-    hi: float | None = None
-    runtime: bool = False
+    def param(self, cfg: RigConfig, twin: TwinConfig) -> NodeParam:
+        """The node parameter, defaulting to this configuration's value."""
+        v = self.get(cfg, twin)
+        default = float(v) if isinstance(v, float) else v
+        return NodeParam(
+            self.name, default, self.description, self.lo, self.hi, self.runtime, self.unit
+        )
 
 
 def _cfg(field: str) -> tuple[Callable[..., Any], Callable[..., tuple[RigConfig, TwinConfig]]]:
@@ -116,19 +114,20 @@ _ri = _twin("roll_inertia")
 SPECS: tuple[ParamSpec, ...] = (
     ParamSpec(
         "elastic_axis",
-        "x_e/c: elastic axis of the torsion spring, fraction of chord",
+        "x_e/c: elastic axis of the torsion spring, as a fraction of the chord",
         0.0,
         1.0,
         *_cfg("elastic_axis"),
     ),
     ParamSpec(
         "torsional_stiffness",
-        "K_alpha, N m/rad (the paper's 0.032 kgf m/rad = 0.3138)",
+        "K_alpha (the paper's 0.032 kgf m/rad = 0.3138 N m/rad)",
         1e-6,
         1e6,
         *_cfg("torsional_stiffness"),
+        unit="N m/rad",
     ),
-    ParamSpec("air_density", "rho, kg/m^3", 0.1, 2.0, *_cfg("air_density")),
+    ParamSpec("air_density", "air density rho", 0.1, 2.0, *_cfg("air_density"), unit="kg/m^3"),
     ParamSpec(
         "spring_locked",
         "true: torsion spring locked (rigid case), false: flexible",
@@ -139,10 +138,11 @@ SPECS: tuple[ParamSpec, ...] = (
     ),
     ParamSpec(
         "eta_te",
-        "initial trailing-edge rotation, rad (trailing edge down positive)",
+        "initial trailing-edge rotation (trailing edge down positive)",
         -0.785,
         0.785,
         *_cfg("eta_te"),
+        unit="rad",
     ),
     ParamSpec("gearing_ratio", "initial r = eta_le/eta_te", -10.0, 10.0, *_cfg("gearing_ratio")),
     ParamSpec(
@@ -173,178 +173,219 @@ SPECS: tuple[ParamSpec, ...] = (
     ),
     ParamSpec(
         "roll_inertia",
-        "roll moment of inertia, kg m^2 (-1: derived from geometry and materials)",
+        "roll moment of inertia (-1: derived from geometry and materials)",
         -1.0,
         1.0,
         _nullable(_ri[0]),
         _from_nullable(_ri[1]),
+        unit="kg m^2",
         apply=lambda lock, v: lock.rig.set_roll_inertia(_not_derived("roll_inertia", v)),
     ),
     ParamSpec(
         "friction.breakaway_moment",
-        "breakaway (static) friction, N m (-1: calibrated from friction.start_speed)",
+        "breakaway (static) friction (-1: calibrated from friction.start_speed)",
         -1.0,
         1.0,
         _nullable(_fb[0]),
         _from_nullable(_fb[1]),
+        unit="N m",
         apply=lambda lock, v: lock.rig.set_friction(
             _not_derived("friction.breakaway_moment", v), lock.rig.friction.sliding
         ),
     ),
     ParamSpec(
         "friction.sliding_moment",
-        "sliding (kinetic) friction, N m (-1: calibrated from friction.stop_speed)",
+        "sliding (kinetic) friction (-1: calibrated from friction.stop_speed)",
         -1.0,
         1.0,
         _nullable(_fs[0]),
         _from_nullable(_fs[1]),
+        unit="N m",
         apply=lambda lock, v: lock.rig.set_friction(
             lock.rig.friction.breakaway, _not_derived("friction.sliding_moment", v)
         ),
     ),
     ParamSpec(
         "friction.start_speed",
-        "U_d for the breakaway calibration at r = 0, m/s",
+        "U_d for the breakaway calibration at r = 0",
         0.1,
         100.0,
         *_sub("friction", "start_speed"),
+        unit="m/s",
     ),
     ParamSpec(
         "friction.stop_speed",
-        "stop speed for the sliding calibration at r = 0, m/s",
+        "stop speed for the sliding calibration at r = 0",
         0.1,
         100.0,
         *_sub("friction", "stop_speed"),
+        unit="m/s",
     ),
     ParamSpec(
         "torsion_inertia",
-        "torsional inertia of the wing, kg m^2 (0: quasi-static torsion)",
+        "torsional inertia of the wing (0: quasi-static torsion)",
         0.0,
         1.0,
         *_twin("torsion_inertia"),
+        unit="kg m^2",
     ),
     ParamSpec(
-        "torsion_damping", "torsional damping, N m s/rad", 0.0, 10.0, *_twin("torsion_damping")
+        "torsion_damping",
+        "torsional damping",
+        0.0,
+        10.0,
+        *_twin("torsion_damping"),
+        unit="N m s/rad",
     ),
     ParamSpec(
         "tunnel.time_constant",
-        "tunnel airspeed lag, s",
+        "tunnel airspeed lag",
         0.0,
         60.0,
         *_sub("tunnel", "time_constant"),
+        unit="s",
         apply=_tunnel("time_constant"),
     ),
     ParamSpec(
         "tunnel.max_rate",
-        "tunnel airspeed rate limit, m/s^2",
+        "tunnel airspeed rate limit",
         1e-3,
         100.0,
         *_sub("tunnel", "max_rate"),
+        unit="m/s^2",
         apply=_tunnel("max_rate"),
     ),
     ParamSpec(
         "tunnel.max_speed",
-        "tunnel top speed, m/s",
+        "tunnel top speed (at run time it may only be lowered)",
         0.1,
         200.0,
         *_sub("tunnel", "max_speed"),
+        unit="m/s",
         apply=_tunnel("max_speed"),
     ),
     ParamSpec(
         "max_deflection",
-        "control-surface deflection limit, rad",
+        "control-surface deflection limit (at run time it may only be lowered)",
         1e-3,
         0.785,
         *_twin("max_deflection"),
+        unit="rad",
         apply=lambda lock, v: lock.set_max_deflection(v),
     ),
     ParamSpec(
         "r30a.sample_rate",
-        "R30A channel sample rate, Hz",
+        "R30A channel sample rate",
         1.0,
         20000.0,
         *_sub("r30a", "sample_rate"),
+        unit="Hz",
     ),
     ParamSpec(
         "r30a.excitation_voltage",
-        "RVDT excitation, V rms",
+        "RVDT excitation",
         0.1,
         30.0,
         *_sub("r30a", "excitation_voltage"),
+        unit="V rms",
     ),
     ParamSpec(
         "r30a.sensitivity",
-        "RVDT sensitivity, V/V per rad",
+        "RVDT sensitivity",
         1e-4,
         10.0,
         *_sub("r30a", "sensitivity"),
+        unit="V/V per rad",
     ),
-    ParamSpec("r30a.gain", "conditioner gain before the ADC", 0.01, 1e4, *_sub("r30a", "gain")),
-    ParamSpec("r30a.adc_bits", "ADC resolution, bits", 4, 32, *_sub("r30a", "adc_bits")),
-    ParamSpec("r30a.adc_range", "ADC input range, +-V", 0.1, 100.0, *_sub("r30a", "adc_range")),
+    ParamSpec(
+        "r30a.gain",
+        "conditioner gain before the ADC",
+        0.01,
+        1e4,
+        *_sub("r30a", "gain"),
+        unit="V/V",
+    ),
+    ParamSpec("r30a.adc_bits", "ADC resolution", 4, 32, *_sub("r30a", "adc_bits"), unit="bits"),
+    ParamSpec(
+        "r30a.adc_range",
+        "ADC input range (bipolar, +-)",
+        0.1,
+        100.0,
+        *_sub("r30a", "adc_range"),
+        unit="V",
+    ),
     ParamSpec(
         "r30a.noise_rms",
-        "white noise at the ADC input, V rms",
+        "white noise at the ADC input",
         0.0,
         10.0,
         *_sub("r30a", "noise_rms"),
+        unit="V rms",
     ),
     ParamSpec(
         "r30a.excitation_noise_rms",
-        "noise on the excitation measurement, V rms",
+        "noise on the excitation measurement",
         0.0,
         10.0,
         *_sub("r30a", "excitation_noise_rms"),
+        unit="V rms",
     ),
     ParamSpec(
         "r30a.excitation_filter_time",
-        "time constant of the conditioner's low-pass on its excitation reference, s (0: none)",
+        "time constant of the conditioner's low-pass on its excitation reference (0: none)",
         0.0,
         10.0,
         *_sub("r30a", "excitation_filter_time"),
+        unit="s",
     ),
     ParamSpec(
         "r30a.rate_bandwidth",
-        "roll-rate tracker bandwidth, Hz",
+        "roll-rate tracker bandwidth",
         0.01,
         1000.0,
         *_sub("r30a", "rate_bandwidth"),
+        unit="Hz",
     ),
     ParamSpec(
         "safety.command_timeout",
-        "command lease, s of sim time: no fresh command within it runs the tunnel down and the "
+        "command lease, in sim time: no fresh command within it runs the tunnel down and the "
         "surfaces to neutral (0: watchdog off)",
         0.0,
         3600.0,
         *_safety("command_timeout"),
+        unit="s",
     ),
     ParamSpec(
         "safety.wall_grace",
-        "s of wall time a lapsed lease also needs (faster than real time)",
+        "wall time a lapsed lease also needs (faster than real time)",
         0.0,
         60.0,
         *_safety("wall_grace"),
+        unit="s",
     ),
     ParamSpec(
         "safety.estop_deceleration",
-        "fan run-down rate limit on an emergency stop, m/s^2",
+        "fan run-down rate limit on an emergency stop",
         1e-3,
         100.0,
         *_safety("estop_deceleration"),
+        unit="m/s^2",
     ),
     ParamSpec(
         "safety.trip_roll_rate",
-        "|roll rate| that trips the emergency stop, rad/s",
+        "|roll rate| that trips the emergency stop",
         1e-3,
         1e4,
         *_safety("trip_roll_rate"),
+        unit="rad/s",
     ),
     ParamSpec(
         "safety.trip_twist",
-        "|twist| that trips the emergency stop, rad",
+        "|twist| that trips the emergency stop",
         1e-4,
         1.5,
         *_safety("trip_twist"),
+        unit="rad",
     ),
 )
 
@@ -353,16 +394,34 @@ NODE_PARAMS: tuple[NodeParam, ...] = (
     NodeParam(
         "config",
         "experimental_rig",
-        "rig configuration: a YAML path or a name in rollwing_ros/config",
+        "rig configuration: a YAML path or a name in rollwing_ros/config (the rig parameters "
+        "default to its values)",
     ),
     NodeParam("own_clock", False, "true: the twin owns time and publishes /clock (sim time)"),
     NodeParam(
-        "time_scale", 1.0, "sim time per wall time; 0: as fast as possible", 0.0, 1e4, runtime=True
+        "time_scale",
+        1.0,
+        "sim time per wall time; 0: as fast as possible",
+        0.0,
+        1e4,
+        runtime=True,
     ),
     NodeParam(
-        "state_rate", 100.0, "publish rate of tunnel and wing state, Hz (sim time)", 1.0, 1000.0
+        "state_rate",
+        100.0,
+        "publish rate of tunnel and wing state, in sim time",
+        1.0,
+        1000.0,
+        unit="Hz",
     ),
-    NodeParam("diagnostics_rate", 1.0, "publish rate of /diagnostics, Hz (wall time)", 0.1, 10.0),
+    NodeParam(
+        "diagnostics_rate",
+        1.0,
+        "publish rate of /diagnostics, in wall time",
+        0.1,
+        10.0,
+        unit="Hz",
+    ),
     NodeParam("seed", 0, "seed of the sensor noise", 0, 2**31 - 1),
     NodeParam(
         "reliable_sensors",
@@ -377,6 +436,7 @@ NODE_PARAMS: tuple[NodeParam, ...] = (
         "overwrites what a slow reader has not acknowledged)",
         100.0,
         1e7,
+        unit="messages/s",
     ),
 )
 
@@ -394,8 +454,9 @@ def apply(cfg: RigConfig, twin: TwinConfig, values: dict[str, Any]) -> tuple[Rig
 
 def defaults(cfg: RigConfig, twin: TwinConfig) -> dict[str, Any]:
     """Each parameter's value in the configuration file."""
-    out = {}
-    for spec in SPECS:
-        v = spec.get(cfg, twin)
-        out[spec.name] = float(v) if isinstance(v, float) else v
-    return out
+    return {p.name: p.default for p in rig_node_params(cfg, twin)}
+
+
+def rig_node_params(cfg: RigConfig, twin: TwinConfig) -> tuple[NodeParam, ...]:
+    """The rig parameters as the node declares them, defaulting to this configuration."""
+    return tuple(spec.param(cfg, twin) for spec in SPECS)

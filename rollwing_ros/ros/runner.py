@@ -12,6 +12,8 @@ from rclpy.exceptions import NameValidationException, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
+from rollwing_ros.ros import node_cli
+from rollwing_ros.ros.node_cli import NodeCli
 from rollwing_ros.ros.security import check_security
 from rollwing_ros.ros.supervision import ParentWatch
 
@@ -25,8 +27,12 @@ def run_node(
     errors: tuple[type[Exception], ...] = (ValueError,),
     failures: tuple[type[Exception], ...] = (),
     loop: Callable[[N, SingleThreadedExecutor], None] | None = None,
+    cli: NodeCli | None = None,
 ) -> int:
     """Build the node with ``make`` and spin it (or run ``loop``) until SIGINT/SIGTERM.
+
+    ``argv`` is sys.argv-style. With ``cli``, ``-h``/``--help`` and ``--dump-params FILE``
+    before ``--ros-args`` are served first, without rclpy (rollwing_ros.ros.node_cli).
 
     A configuration error (one of ``errors``, from building the node or from its loop) is printed
     with the node's name and exits 2; a failure of the node's work (one of ``failures``, raised
@@ -35,10 +41,14 @@ def run_node(
     gone (rollwing_ros.ros.supervision); asking for SROS2, which the wheels cannot give, is said in
     one line (rollwing_ros.ros.security).
     """
+    args = argv if argv is not None else sys.argv
+    done = node_cli.handle(cli, args) if cli is not None else None
+    if done is not None:
+        return done
     refused = check_security(name)
     if refused is not None:
         return refused
-    rclpy.init(args=argv if argv is not None else sys.argv)
+    rclpy.init(args=args)
     startup: tuple[type[Exception], ...] = (*errors, ParameterException, NameValidationException)
     try:
         node = make()

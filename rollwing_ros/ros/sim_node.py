@@ -27,16 +27,10 @@ import difflib
 import math
 import sys
 import time
-from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    SetParametersResult,
-)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -49,9 +43,12 @@ from rollwing_ros.interfaces.stamps import to_time
 from rollwing_ros.rig.rig import CommandRejected, Rig
 from rollwing_ros.rig.safety import STATE_ESTOP, STATE_NAMES, STATE_WATCHDOG, Interlock
 from rollwing_ros.rig.twin_config import twin_from_dict
+from rollwing_ros.rig.warm import compile_kernels
 from rollwing_ros.ros import qos, rig_params
 from rollwing_ros.ros.cdr_batch import R30ACdr
 from rollwing_ros.ros.inbox import Inbox
+from rollwing_ros.ros.node_cli import NodeCli, Section
+from rollwing_ros.ros.node_params import declare
 from rollwing_ros.ros.runner import run_node
 from rollwing_ros.ros.safety_services import DuplicateTwin, SafetyServices
 from rollwing_ros.ros.supervision import ParentWatch
@@ -62,48 +59,51 @@ DUPLICATE_CHECK = 1.5
 DUPLICATE_WAIT = 6.0
 
 
-def _descriptor(
-    description: str, lo: Any, hi: Any, read_only: bool, value: Any
-) -> ParameterDescriptor:
-    d = ParameterDescriptor(description=description, read_only=read_only)
-    if lo is not None and isinstance(value, bool) is False:
-        if isinstance(value, int):
-            d.integer_range = [IntegerRange(from_value=int(lo), to_value=int(hi), step=0)]
-        elif isinstance(value, float):
-            d.floating_point_range = [
-                FloatingPointRange(from_value=float(lo), to_value=float(hi), step=0.0)
-            ]
-    return d
+NODE_NAME = "rollwing_sim"
+
+
+def parameter_sections() -> list[Section]:
+    """The node's parameters as it declares them: its own, then the rig's with the defaults of
+    the default rig configuration (the ``config`` parameter's default)."""
+    config = next(p.default for p in rig_params.NODE_PARAMS if p.name == "config")
+    cfg = load_config(config)
+    twin = twin_from_dict(cfg.extra.get("twin"))
+    return [
+        ("parameters of the node", rig_params.NODE_PARAMS),
+        (
+            f"parameters of the rig (defaults: rollwing_ros/config/{config}.yaml)",
+            rig_params.rig_node_params(cfg, twin),
+        ),
+    ]
+
+
+CLI = NodeCli(
+    NODE_NAME,
+    "rollwing_ros.sim_node",
+    "The digital twin of the wind-tunnel rolling-wing model (node rollwing_sim): it runs the "
+    "rig (tunnel, wing, friction, the R30A channel and the interlock) and publishes /r30a, "
+    "/tunnel/state, /wing/state, /safety/status, /diagnostics and, with own_clock, /clock; it "
+    "takes /tunnel/command and /surfaces/command and serves /sim/reset, /sim/lock_spring and "
+    "the tunnel's estop, reset and claim services. Every rig parameter defaults to the rig "
+    "configuration; an unknown parameter at start-up is an error.",
+    parameter_sections,
+)
 
 
 class SimNode(Node):
     """The digital twin of the tunnel rig."""
 
     def __init__(self) -> None:
-        super().__init__("rollwing_sim", automatically_declare_parameters_from_overrides=False)
-        node_values = {}
-        for np_ in rig_params.NODE_PARAMS:
-            self.declare_parameter(
-                np_.name,
-                np_.default,
-                _descriptor(np_.description, np_.lo, np_.hi, not np_.runtime, np_.default),
-            )
-            node_values[np_.name] = self.get_parameter(np_.name).value
+        super().__init__(NODE_NAME, automatically_declare_parameters_from_overrides=False)
+        node_values = declare(self, rig_params.NODE_PARAMS)
         cfg = load_config(node_values["config"])
         twin = twin_from_dict(cfg.extra.get("twin"))
-        values = {}
-        for spec, (name, default) in zip(
-            rig_params.SPECS, rig_params.defaults(cfg, twin).items(), strict=True
-        ):
-            self.declare_parameter(
-                name,
-                default,
-                _descriptor(spec.description, spec.lo, spec.hi, not spec.runtime, default),
-            )
-            values[name] = self.get_parameter(name).value
+        values = declare(self, rig_params.rig_node_params(cfg, twin))
         self._refuse_unknown_parameters()
         cfg, twin = rig_params.apply(cfg, twin, values)
         self.rig = Rig(cfg, twin, seed=int(node_values["seed"]))
+        # compiled before anything is advertised: once the topics exist the twin answers at once
+        compile_kernels(self.rig)
         self.interlock = Interlock(self.rig, twin.safety)
         self.own_clock = bool(node_values["own_clock"])
         self.time_scale = float(node_values["time_scale"])
@@ -427,9 +427,9 @@ def run_down_and_exit(node: SimNode) -> None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point."""
+    """Entry point (``argv`` as sys.argv: ``-h``/``--dump-params FILE`` before ``--ros-args``)."""
     return run_node(
-        SimNode, "rollwing_sim", argv, (ConfigError, ValueError, DuplicateTwin), loop=run
+        SimNode, NODE_NAME, argv, (ConfigError, ValueError, DuplicateTwin), loop=run, cli=CLI
     )
 
 

@@ -31,7 +31,6 @@ import sys
 import time
 from typing import Any
 
-from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rollwing_msgs.msg import (
@@ -51,6 +50,8 @@ from std_srvs.srv import SetBool
 from rollwing_ros.interfaces.stamps import header_seconds, to_time
 from rollwing_ros.ros import qos
 from rollwing_ros.ros.inbox import StampSampler
+from rollwing_ros.ros.node_cli import NodeCli
+from rollwing_ros.ros.node_params import NodeParam, declare
 from rollwing_ros.ros.recorded import recorder_matched
 from rollwing_ros.ros.runner import run_node
 from rollwing_ros.sweep.applied import AppliedState
@@ -81,31 +82,66 @@ class SweepFailed(RuntimeError):
     """The sweep cannot go on (a command the rig rejected, a plan beyond the rig's limits)."""
 
 
+NODE_NAME = "rollwing_sweep"
+
+#: The sweep's parameters (all read at start-up).
+PARAMS: tuple[NodeParam, ...] = (
+    NodeParam(
+        "profile",
+        "r0_flexible",
+        "the ramp profile: a shipped profile name or a path to a YAML file",
+    ),
+    NodeParam(
+        "span", 0.1016, "wing span l, for the roll helix angle p l / U of the points", unit="m"
+    ),
+    NodeParam(
+        "judge_rate",
+        200.0,
+        "R30A samples judged per second of stamp time (an integer is taken too; the node "
+        "checks the range)",
+        1.0,
+        1e5,
+        unit="Hz",
+        dynamic_typing=True,
+    ),
+    NodeParam(
+        "rig_config",
+        "experimental_rig",
+        "rig configuration the profile is checked against before the start: a YAML path or a "
+        "name in rollwing_ros/config",
+    ),
+    NodeParam(
+        "wait_for_recorder",
+        "",
+        "send nothing until this node (the recorder) subscribes to each of our topics, matched "
+        "(empty: no wait)",
+    ),
+)
+
+CLI = NodeCli(
+    NODE_NAME,
+    "rollwing_ros.sweep_node",
+    "The sweep controller (node rollwing_sweep): it checks the ramp profile against the rig's "
+    "limits, claims the tunnel, ramps the airspeed up and down through the profile's speeds "
+    "with its surfaces and spring, judges from /r30a when each point is steady, and publishes "
+    "/sweep/status and the latched /sweep/result. A profile beyond the rig's limits exits 2; a "
+    "command the rig rejects fails the sweep (exit 1).",
+    lambda: [("parameters", PARAMS)],
+)
+
+
 class SweepNode(Node):
     """Runs one ramp profile against the twin (or the tunnel)."""
 
     def __init__(self) -> None:
-        super().__init__("rollwing_sweep")
-        self.declare_parameter("profile", "r0_flexible")
-        self.declare_parameter("span", 0.1016)  # l, m: for p l / U in the points
-        self.declare_parameter(
-            "judge_rate",
-            200.0,
-            ParameterDescriptor(
-                description="R30A samples judged per second of stamp time, Hz (1 to 100000)",
-                dynamic_typing=True,
-            ),
-        )
-        self.declare_parameter("rig_config", "experimental_rig")
-        self.declare_parameter("wait_for_recorder", "")
-        source = self.get_parameter("profile").value
+        super().__init__(NODE_NAME)
+        v = declare(self, PARAMS)
+        source = v["profile"]
         self.profile: RampProfile = load_profile(source)
-        require_runnable(
-            self.profile, rig_limits(self.get_parameter("rig_config").value), source=source
-        )
-        self.recorder = str(self.get_parameter("wait_for_recorder").value)
-        self.span = float(self.get_parameter("span").value)
-        judge_rate = self.get_parameter("judge_rate").value
+        require_runnable(self.profile, rig_limits(v["rig_config"]), source=source)
+        self.recorder = str(v["wait_for_recorder"])
+        self.span = float(v["span"])
+        judge_rate = v["judge_rate"]
         if not (
             isinstance(judge_rate, int | float)
             and not isinstance(judge_rate, bool)
@@ -340,9 +376,14 @@ class SweepNode(Node):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point."""
+    """Entry point (``argv`` as sys.argv: ``-h``/``--dump-params FILE`` before ``--ros-args``)."""
     return run_node(
-        SweepNode, "rollwing_sweep", argv, (ProfileError, PlanError, ValueError), (SweepFailed,)
+        SweepNode,
+        NODE_NAME,
+        argv,
+        (ProfileError, PlanError, ValueError),
+        (SweepFailed,),
+        cli=CLI,
     )
 
 
