@@ -18,7 +18,7 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-from rollwing_ros.analysis.report import analyse, write
+from rollwing_ros.analysis.report import analyse, headline, write
 from rollwing_ros.ros.experiment import ExperimentFailed, run
 from rollwing_ros.ros.launch import parse_assignments
 from rollwing_ros.sweep.profile import ProfileError, load_profile, shipped_profiles
@@ -63,6 +63,16 @@ def main(argv: list[str] | None = None) -> int:
         metavar="NAME:=VALUE",
         help="a parameter for the gearing node (repeatable)",
     )
+    ap.add_argument(
+        "--live",
+        nargs="?",
+        type=int,
+        const=8765,
+        default=None,
+        metavar="PORT",
+        help="serve the run to Foxglove while it happens (the bridge, ws://127.0.0.1:PORT; "
+        "default port 8765)",
+    )
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     try:
@@ -80,7 +90,9 @@ def main(argv: list[str] | None = None) -> int:
             if args.gearing is None
             else {"mode": args.gearing, **parse_assignments(args.gearing_param)}
         )
-        run(args.profile, bag, args.r30a_rate, args.timeout, args.quiet, sim_params, gear)
+        run(
+            args.profile, bag, args.r30a_rate, args.timeout, args.quiet, sim_params, gear, args.live
+        )
     except ValueError as err:
         print(f"experiment: {err}", file=sys.stderr)
         return 2
@@ -90,19 +102,8 @@ def main(argv: list[str] | None = None) -> int:
     print(f"bag {bag} recorded in {time.monotonic() - t0:.1f} s")
     res = analyse(str(bag), 1.0, paper.EXPERIMENT)
     write([res], bag)
-    ex = res["extracted"]
-    p = res.get("paper") or {}
-    print(f"figure {bag / 'comparison.png'}; tables {bag / 'comparison.md'}")
-    if "gearing" in res:
-        dev = res["gearing"]["max_deviation"]
-        print(
-            f"adaptive gearing: the twin follows the model within {100 * dev:.2f} % at its rolling points"
-        )
-    print(
-        f"start {ex['start_speed']} m/s (paper {p.get('start_speed')}), stop {ex['stop_speed']} m/s "
-        f"(paper {p.get('stop_speed')}), friction band rising {ex['friction_band_rising']}, "
-        f"falling {ex['friction_band_falling']} (paper theory {p.get('friction_band')})"
-    )
+    print(f"figure {bag / 'comparison.png'} (.svg); tables {bag / 'comparison.md'}")
+    print(headline(res))
     for why in res["incomplete"]:
         print(f"experiment: the sweep is INCOMPLETE: {why}", file=sys.stderr)
     return 0 if res["points"] and res["complete"] else 1

@@ -92,6 +92,26 @@ def analyse(
     return out
 
 
+def headline(res: dict[str, Any]) -> str:
+    """One bag's result in a line or two: how closely a gearing run follows the model; the start,
+    stop and friction-band speeds beside the paper's."""
+    ex = res["extracted"]
+    p = res.get("paper") or {}
+    lines = []
+    if "gearing" in res:
+        dev = res["gearing"]["max_deviation"]
+        lines.append(
+            f"adaptive gearing: the twin follows the model within {100 * dev:.2f} % at its "
+            "rolling points"
+        )
+    lines.append(
+        f"start {ex['start_speed']} m/s (paper {p.get('start_speed')}), stop {ex['stop_speed']} m/s "
+        f"(paper {p.get('stop_speed')}), friction band rising {ex['friction_band_rising']}, "
+        f"falling {ex['friction_band_falling']} (paper theory {p.get('friction_band')})"
+    )
+    return "\n".join(lines)
+
+
 def markdown(results: list[dict[str, Any]]) -> str:
     lines = ["# Tunnel tests: twin over ROS 2 against its sweep result and the paper", ""]
     for res in results:

@@ -21,6 +21,7 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.qos import QoSProfile
 
 from rollwing_ros.ros import qos
+from rollwing_ros.ros.bridge import bridge_spec, layout_path
 from rollwing_ros.ros.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.launch import NodeProcess, NodeSpec
 from rollwing_ros.ros.recorder import recorded_count
@@ -81,11 +82,13 @@ def run(
     quiet: bool = False,
     sim_params: Mapping[str, Any] | None = None,
     gearing: Mapping[str, Any] | None = None,
+    live_port: int | None = None,
 ) -> Path:
     """Run one profile; returns the bag directory.
 
     ``sim_params`` override the sim node's parameters; ``gearing`` (the gearing node's
-    parameters) starts the gearing node, which then sets the surfaces.
+    parameters) starts the gearing node, which then sets the surfaces; ``live_port`` starts the
+    Foxglove bridge on that port (rollwing_ros.ros.bridge) before the run, so a viewer can watch.
     """
     from rollwing_msgs.msg import SweepResult, SweepStatus
 
@@ -135,6 +138,13 @@ def run(
             env=supervised_env(),
             log_path=str(logs / "gearing.log"),
         )
+    if live_port is not None:
+        procs["Foxglove bridge"] = NodeProcess(
+            bridge_spec(port=live_port),
+            domain_id=domain,
+            env=supervised_env(),
+            log_path=str(logs / "bridge.log"),
+        )
 
     status: list[Any] = []
 
@@ -152,6 +162,10 @@ def run(
     try:
         sim.start()
         rec.start()
+        if "Foxglove bridge" in procs:
+            procs["Foxglove bridge"].start()
+            if not quiet:
+                print(f"live: Foxglove on ws://127.0.0.1:{live_port} ({layout_path()})")
         with Graph(domain) as g:
             results = g.collect(SweepResult, "/sweep/result", qos.LATCHED)
             status = g.collect(SweepStatus, "/sweep/status", QoSProfile(depth=50))
@@ -214,7 +228,7 @@ def run(
             latched = ["/sweep/result"] + (["/gearing/schedule"] if "gearing node" in procs else [])
             wait_until_recorded(g, diagnostics, latched, check, 30.0)
     finally:
-        for name in ("sweep controller", "gearing node", "sim node", "recorder"):
+        for name in ("Foxglove bridge", "sweep controller", "gearing node", "sim node", "recorder"):
             if name in procs:
                 procs[name].stop()
     if rec.proc is not None and rec.proc.returncode not in (0, None):

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from rollwing_ros.analysis.report import analyse, write
+from rollwing_ros.analysis.report import analyse, headline, write
 
 REF = Path(__file__).resolve().parents[2] / "bags" / "reference"
 BAGS = sorted(p for p in REF.iterdir() if p.is_dir() and not p.name.startswith("."))
@@ -28,7 +28,10 @@ def test_compare_reproduces_the_recorded_sweep_result(bag: Path, tmp_path: Path)
             assert (a is None and b is None) or a == pytest.approx(b, abs=0.05)
     write([res], tmp_path)
     assert (tmp_path / "comparison.png").stat().st_size > 10_000
+    assert (tmp_path / "comparison.svg").read_text().lstrip().startswith("<?xml")
     assert "sweep result" in (tmp_path / "comparison.md").read_text()
+    line = headline(res)
+    assert f"start {ex['start_speed']} m/s" in line and f"stop {ex['stop_speed']} m/s" in line
 
 
 def test_truncated_bag_reports_and_keeps_what_it_could_read(tmp_path: Path) -> None:
