@@ -11,7 +11,8 @@ from functools import cache
 from pathlib import Path
 
 SEPARATOR = "=" * 80
-_PRIMITIVES = {
+#: The ROS 2 primitive field types.
+PRIMITIVES = {
     "bool",
     "byte",
     "char",
@@ -78,7 +79,7 @@ def dependencies(type_name: str) -> list[str]:
         if not m:
             continue
         t = m.group(1)
-        if t in _PRIMITIVES:
+        if t in PRIMITIVES:
             continue
         if t == "Header":
             t = "std_msgs/Header"

@@ -10,25 +10,11 @@ import re
 from pathlib import Path
 from typing import Any
 
-from rollwing_ros.interfaces.definitions import msg_text
+from rollwing_ros.interfaces.definitions import PRIMITIVES, msg_text
 
 PKG = Path(__file__).resolve().parents[2] / "rollwing_ros"
 LAYOUT = PKG / "layouts" / "tunnel.json"
-NUMERIC = {
-    "bool",
-    "byte",
-    "char",
-    "float32",
-    "float64",
-    "int8",
-    "uint8",
-    "int16",
-    "uint16",
-    "int32",
-    "uint32",
-    "int64",
-    "uint64",
-}
+NUMERIC = PRIMITIVES - {"string", "wstring"}
 PATH_KEYS = {"value", "topicPath", "topicToRender", "diffTopicPath"}
 
 
