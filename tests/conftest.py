@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import pytest
+from installation import Installation
 
 from rollwing_ros.aero.uvlm import VortexLattice
 from rollwing_ros.validation import aero_cases
@@ -32,3 +35,22 @@ def gearing_rig():
     cfg = load_config("experimental_rig")
     model = SteadyAeroelastic(cfg.build_lattice(), cfg.elastic_axis)
     return cfg, model, gearing.sensitivities(model, cfg, np.linspace(5.0, 35.0, 121))
+
+
+INSTALLATION = pytest.StashKey[Installation]()
+
+
+def pytest_collection_finish(session: pytest.Session) -> None:
+    """Start installing the package into an empty venv (tests/installation.py) as soon as the
+    install test is collected, so that it runs while the tests before it do."""
+    if any(item.path.name == "test_install.py" for item in session.items):
+        session.config.stash[INSTALLATION] = Installation().start()
+
+
+@pytest.fixture(scope="session")
+def installation(request: pytest.FixtureRequest) -> Iterator[Installation]:
+    """The package installed into an empty venv (started at collection, awaited here)."""
+    inst = request.config.stash.get(INSTALLATION, None) or Installation()
+    inst.wait()
+    yield inst
+    inst.remove()

@@ -1,52 +1,44 @@
-"""The package as a user installs it: ``pip install .`` into an empty venv, the interface build,
-then the main job and compare through the console scripts, outside the source tree.
+"""The package as a user installs it: ``pip install .`` into an empty venv, the interface build
+(tests/installation.py, started in the background when this file is collected), then the main
+job and compare through the console scripts, in a directory outside the source tree.
 
-One installation serves every test here (module fixture): it takes about two minutes, the main
-job about three. The run is the paper's r = 0 flexible test, so its hysteresis is checked here
-too, on the installed package rather than on the source tree.
+The run is a tunnel test of the paper's r = 0 flexible setting through the points that decide
+its hysteresis (start, stop, the friction band at reversal), so its physics is checked here too,
+on the installed package rather than on the source tree.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import os
 import shutil
 import subprocess
-import sys
 import tomllib
 from pathlib import Path
 
 import pytest
+from installation import REPO, Installation
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-REPO = Path(__file__).resolve().parents[1]
-#: What a checkout of the project holds that an install needs (the sources, not the venv or bags).
-SOURCES = ("pyproject.toml", "README.md", "rollwing_ros", "msgs_spec", "scripts")
+#: r = 0 flexible (rollwing_ros/profiles/r0_flexible.yaml) through the start (paper 10.3 m/s
+#: rising), the friction band at reversal (paper theory 21.5-25 m/s) and the stop (paper 5.4 m/s
+#: falling), at the main job's settle rule: a third of its points.
+HYSTERESIS = """name: r0_hysteresis
+eta_te: {value: 5.0, unit: deg}
+gearing_ratio: 0.0
+spring_locked: false
+up: [4.0, 8.0, 9.0, 9.5, 10.0, 10.5, 11.0, 11.5, 12.0, 15.0, 20.0, 22.0, 23.0, 24.0, 24.5, 25.0, 25.5, 26.0, 26.5, 27.0, 28.0, 30.0]
+down: [27.0, 26.0, 25.5, 25.0, 24.5, 24.0, 23.5, 23.0, 22.0, 20.0, 15.0, 10.0, 8.0, 7.0, 6.5, 6.0, 5.5, 5.0, 4.5, 4.0, 3.0]
+settle: {tolerance: 0.02, window: 1.0, dwell: 1.5, max_wait: 20.0, speed_tolerance: 0.05}
+stuck_threshold: 0.05
+"""
 
 
-def clean_env(venv: Path) -> dict[str, str]:
-    """The environment of a shell in which nothing of the test's own venv is visible: no
-    LD_LIBRARY_PATH or bootstrap guard set by its ROS wheels, its bin not on PATH."""
-    env = {
-        k: v
-        for k, v in os.environ.items()
-        if k not in ("LD_LIBRARY_PATH", "_ROS_WHEELS_BOOTSTRAP_COMPLETE", "VIRTUAL_ENV")
-        and not k.startswith(("AMENT_", "PYTHON", "ROS_"))
-    }
-    ours = str(Path(sys.prefix) / "bin")
-    env["PATH"] = os.pathsep.join(
-        [str(venv / "bin"), *(p for p in env.get("PATH", "").split(os.pathsep) if p != ours)]
-    )
-    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    return env
-
-
-def run(cmd: list[str], env: dict[str, str], cwd: Path, timeout: float) -> str:
-    """Run ``cmd``; its output, or a failure that shows it."""
+def run(cmd: list[str], inst: Installation, cwd: Path, timeout: float) -> str:
+    """Run ``cmd`` with the installation's environment; its output, or a failure that shows it."""
     p = subprocess.run(
-        cmd, env=env, cwd=cwd, capture_output=True, text=True, timeout=timeout, check=False
+        cmd, env=inst.env, cwd=cwd, capture_output=True, text=True, timeout=timeout, check=False
     )
     assert p.returncode == 0, (
         f"{' '.join(cmd)} exited {p.returncode}:\n{p.stdout[-3000:]}\n{p.stderr[-3000:]}"
@@ -54,35 +46,11 @@ def run(cmd: list[str], env: dict[str, str], cwd: Path, timeout: float) -> str:
     return p.stdout + p.stderr
 
 
-@pytest.fixture(scope="module")
-def installed(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, dict[str, str], Path]:
-    """(venv, its environment, a working directory outside the sources) after ``pip install .``
-    of a copy of the sources and the interface build."""
-    root = tmp_path_factory.mktemp("install")
-    src = root / "src"
-    for name in SOURCES:
-        s = REPO / name
-        if s.is_dir():
-            shutil.copytree(
-                s, src / name, ignore=shutil.ignore_patterns("__pycache__", "*.egg-info")
-            )
-        else:
-            src.mkdir(exist_ok=True)
-            shutil.copy2(s, src / name)
-    venv = root / "venv"
-    env = clean_env(venv)
-    subprocess.run([sys._base_executable, "-m", "venv", str(venv)], check=True, env=env)
-    py = str(venv / "bin" / "python")
-    run([py, "-m", "pip", "install", "--quiet", "--no-compile", str(src)], env, root, 900)
-    run(
-        ["bash", str(src / "scripts" / "build_msgs.sh")],
-        {**env, "ROLLWING_VENV": str(venv)},
-        root,
-        900,
-    )
-    work = root / "work"
-    work.mkdir()
-    return venv, env, work
+@pytest.fixture
+def installed(installation: Installation, tmp_path: Path) -> tuple[Installation, Path]:
+    """The installation, and a working directory outside the sources."""
+    assert not installation.failure, installation.failure
+    return installation, tmp_path
 
 
 def test_the_runtime_needs_only_the_project_dependencies() -> None:
@@ -92,29 +60,54 @@ def test_the_runtime_needs_only_the_project_dependencies() -> None:
     deps = " ".join(meta["dependencies"])
     for need in ("rosbags", "mcap-ros2-support", "mcap", "foxglove-sdk", "numba", "pyyaml"):
         assert need in deps, need
-    dev = {
-        d.split(">")[0].split("=")[0].split("[")[0] for d in meta["optional-dependencies"]["dev"]
-    }
+    dev = {d.split(">")[0].split("=")[0] for d in meta["optional-dependencies"]["dev"]}
     assert dev <= {"pytest", "ruff", "mypy", "types-PyYAML", "websockets"}, dev
 
 
-def test_every_console_script_answers_help(installed: tuple[Path, dict[str, str], Path]) -> None:
-    venv, env, work = installed
+def test_every_console_script_answers_help(installed: tuple[Installation, Path]) -> None:
+    inst, work = installed
     scripts = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["scripts"]
     assert len(scripts) >= 11 and all(name.startswith("rollwing-") for name in scripts)
-    for name in scripts:
-        out = run([str(venv / "bin" / name), "--help"], env, work, 120)
-        assert "usage" in out.lower() and "Traceback" not in out, name
+    procs = {
+        name: subprocess.Popen(
+            [str(inst.venv / "bin" / name), "--help"],
+            env=inst.env,
+            cwd=work,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        for name in scripts
+    }
+    for name, p in procs.items():
+        out, _ = p.communicate(timeout=300)
+        assert p.returncode == 0 and "usage" in out.lower() and "Traceback" not in out, (name, out)
 
 
-def test_the_installed_main_job_and_compare(installed: tuple[Path, dict[str, str], Path]) -> None:
-    """The paper's r = 0 flexible test from the installed package (a shipped profile by name):
-    start 10.3 m/s rising, stop 5.4 m/s falling (within 10 %), held still by friction around
-    reversal inside the paper's theory band 21.5-25 m/s widened by 10 %; then compare on the bag."""
-    venv, env, work = installed
-    run([str(venv / "bin" / "rollwing-experiment"), "--name", "default", "--quiet"], env, work, 900)
-    bag = work / "bags" / "default"
-    res = json.loads((bag / "comparison.json").read_text())[0]
+def test_the_package_data_is_installed(installed: tuple[Installation, Path]) -> None:
+    inst, work = installed
+    code = (
+        "from rollwing_ros.sweep.profile import shipped_profiles, PROFILE_DIR;"
+        "from rollwing_ros.ros.bridge import layout_path;"
+        "from rollwing_ros.aeroelastic.config import load_config;"
+        "print(PROFILE_DIR, layout_path().is_file(), load_config('numerical_study') is not None);"
+        "print(*shipped_profiles())"
+    )
+    out = run([str(inst.venv / "bin" / "python"), "-c", code], inst, work, 120)
+    where, names = out.splitlines()[:2]
+    assert where.startswith(str(inst.venv)) and where.endswith(" True True"), where
+    assert {"r0_flexible", "r1_rigid", "r-1_flexible", "adaptive_max_roll"} <= set(names.split())
+
+
+def test_the_installed_main_job_and_compare(installed: tuple[Installation, Path]) -> None:
+    """The experiment from the installed package on a profile file of the user's: start 10.3 m/s
+    rising, stop 5.4 m/s falling (within 10 %), held still by friction around reversal inside
+    the paper's theory band 21.5-25 m/s widened by 10 %; then compare on a recorded bag."""
+    inst, work = installed
+    (work / "hysteresis.yaml").write_text(HYSTERESIS)
+    cmd = [str(inst.venv / "bin" / "rollwing-experiment"), "--profile", "hysteresis.yaml"]
+    run([*cmd, "--name", "r0", "--quiet"], inst, work, 900)
+    res = json.loads((work / "bags" / "r0" / "comparison.json").read_text())[0]
     assert res["complete"], res["incomplete"]
     ex = res["extracted"]
     assert ex["start_speed"] > ex["stop_speed"]
@@ -129,12 +122,15 @@ def test_the_installed_main_job_and_compare(installed: tuple[Path, dict[str, str
         assert lo <= b[0] <= b[1] <= hi
     assert not math.isnan(ex["reversal_speed_rising"])
 
+    # compare from the installed package on a reference bag (copied: nothing read from the tree)
+    bag = work / "ref_r1_flexible"
+    shutil.copytree(REPO / "bags" / "reference" / "ref_r1_flexible", bag)
     out = work / "compared"
     text = run(
-        [str(venv / "bin" / "rollwing-compare"), str(bag), "--out", str(out)], env, work, 300
+        [str(inst.venv / "bin" / "rollwing-compare"), str(bag), "--out", str(out)], inst, work, 300
     )
-    assert f"{len(res['points'])} steady points" in text
     again = json.loads((out / "comparison.json").read_text())[0]
-    assert again["extracted"] == ex
+    assert again["complete"] and f"{len(again['points'])} steady points" in text
+    assert again["extracted"]["start_speed"] == pytest.approx(10.0, abs=0.6)
     assert (out / "comparison.png").stat().st_size > 10_000
     assert (out / "comparison.svg").read_text().lstrip().startswith("<?xml")
