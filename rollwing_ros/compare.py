@@ -7,8 +7,9 @@ extracts the steady points: one per airspeed setpoint, the mean roll rate over t
 It then computes start, stop, friction-band and reversal speeds (rollwing_ros.sweep.summary),
 sets them beside the sweep result recorded in the bag and the paper's printed speeds, and draws
 roll rate against U in the manner of Figs. 10-17 with the model's steady curves with and without
-friction. Writes comparison.png (and .svg), comparison.md and comparison.json in --out (default: the
-first bag's directory); with several bags a progress line counts them and estimates the time left. A truncated or corrupted bag is reported, and every intact chunk is used.
+friction. Writes comparison.png (and .svg), comparison.md and comparison.json in --out (default:
+the first bag's directory); with several bags a progress line counts them and estimates the time
+left. A truncated or corrupted bag is reported, and every intact chunk is used.
 
 A sweep that is not whole (no sweep result, a failed sweep, fewer steady points than its profile
 has) is said to be incomplete in the output, the table ("incomplete" lines) and the JSON

@@ -70,6 +70,7 @@ from rollwing_ros.interfaces.types import message_class
 from rollwing_ros.ros.inbox import take_all
 from rollwing_ros.ros.launch import NodeSpec
 from rollwing_ros.ros.qos import matching_qos, offered_profiles
+from rollwing_ros.ros.recorder import EXCLUDED  # what the recorder leaves out, the bridge too
 from rollwing_ros.ros.security import check_security
 from rollwing_ros.ros.supervision import ParentWatch
 
@@ -79,7 +80,6 @@ DEFAULT_HOST = "127.0.0.1"
 DEFAULT_QUEUE = 1000
 #: The command runs at this niceness (a viewer yields the CPU to the twin).
 DEFAULT_NICE = 10
-EXCLUDED = {"/parameter_events", "/rosout"}
 DISCOVER_PERIOD = 0.3
 REPORT_PERIOD = 5.0
 #: History of a latched (transient local) subscription: what a late joiner is sent.

@@ -92,7 +92,8 @@ def run(
     """
     from rollwing_msgs.msg import SweepResult, SweepStatus
 
-    prof = load_profile(profile)
+    profile_file = profile_path(profile)
+    prof = load_profile(profile_file)
     # the plan against the rig it will run on (its configuration and these overrides), before
     # anything starts: PlanError names the field, the value and the limit
     overrides = {"r30a.sample_rate": r30a_rate, **(sim_params or {})}
@@ -118,7 +119,7 @@ def run(
             "rollwing_ros.sweep_node",
             parameters={
                 # a user's file by its absolute path: the child's working directory may differ
-                "profile": str(profile_path(profile).resolve()),
+                "profile": str(profile_file.resolve()),
                 "wait_for_recorder": "rollwing_recorder",
                 **({"rig_config": config} if config else {}),
             },
