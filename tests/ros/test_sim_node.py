@@ -88,7 +88,7 @@ def test_publishes_within_two_seconds_and_takes_commands(tmp_path: Path) -> None
 
 
 def test_steady_roll_rate_stick_slip_and_sim_time(tmp_path: Path) -> None:
-    R30AChannel, _, TunnelCommand, _, WingState = msgs()
+    R30AChannel, _, TunnelCommand, TunnelState, WingState = msgs()
     from rosgraph_msgs.msg import Clock
 
     domain = fresh_domain_id()
@@ -97,6 +97,7 @@ def test_steady_roll_rate_stick_slip_and_sim_time(tmp_path: Path) -> None:
         with Graph(domain) as g:
             r30a = g.collect(R30AChannel, "/r30a")
             wing = g.collect(WingState, "/wing/state")
+            tunnel = g.collect(TunnelState, "/tunnel/state")
             clock = g.collect(Clock, "/clock", 10)
             assert g.spin_until(lambda: len(r30a) > 0 and len(clock) > 0, 10.0), sim.log()
             # Stuck below the breakaway speed (10.3 m/s at r = 0) ...
@@ -108,8 +109,14 @@ def test_steady_roll_rate_stick_slip_and_sim_time(tmp_path: Path) -> None:
             assert max(abs(m.roll_rate) for m in r30a[-500:]) < 0.05
             # ... rolling above it; measure the speed-up of sim time over wall time meanwhile.
             command(g, "/tunnel/command", TunnelCommand(airspeed_setpoint=15.0))
-            t_cmd = sim_time(r30a[-1])
             w0 = time.monotonic()
+
+            def applied() -> list:
+                return [m for m in tunnel if m.airspeed_setpoint == 15.0]
+
+            # the sim time at which the twin applied it (our own samples may lag behind the twin)
+            assert g.spin_until(lambda: bool(applied()), 30.0)
+            t_cmd = sim_time(applied()[0])
             assert g.spin_until(lambda: sim_time(r30a[-1]) > t_cmd + 20.0, 60.0)
             speedup = (sim_time(r30a[-1]) - t_cmd) / (time.monotonic() - w0)
             assert wing[-1].regime == WingState.REGIME_ROLLING
