@@ -12,6 +12,7 @@ from rollwing_ros.analysis.figure import draw
 from rollwing_ros.analysis.model_curves import gearing_check
 from rollwing_ros.analysis.steady_points import recorded_result, steady_points, summary_dict
 from rollwing_ros.bag.reader import BagData, BagError, read_bag
+from rollwing_ros.interfaces.stamps import header_seconds
 from rollwing_ros.sweep.summary import RISING, summarise
 
 TOPICS = (
@@ -21,13 +22,47 @@ TOPICS = (
     "/sweep/status",
     "/gearing/schedule",
     "/wing/state",
+    "/safety/status",
 )
+
+
+def interlock_events(data: BagData) -> list[str]:
+    """What the tunnel's interlock did while the sweep ran (/safety/status between the first
+    /sweep/status and the sweep's end; its counts run from the twin's start): watchdog events,
+    emergency stops and trips, with the last reason. A point taken after the watchdog cut a
+    controller's command is not the profile's point."""
+    sweep = [header_seconds(m) for _, m in data.topic("/sweep/status")]
+    sweep += [header_seconds(m) for _, m in data.topic("/sweep/result")]
+    if not sweep:
+        return []
+    t0, t1 = min(sweep), max(sweep)
+    statuses = [m for _, m in data.topic("/safety/status")]
+    before = [m for m in statuses if header_seconds(m) <= t0]
+    during = [m for m in statuses if t0 < header_seconds(m) <= t1]
+    if not during:
+        return []
+    first, last = (before[-1] if before else during[0]), during[-1]
+    counts = []
+    for field, what in (
+        ("watchdog_events", "watchdog event"),
+        ("emergency_stops", "emergency stop"),
+        ("trips", "trip"),
+    ):
+        n = getattr(last, field) - getattr(first, field)
+        if n > 0:
+            counts.append(f"{n} {what}{'s' if n > 1 else ''}")
+    if not counts:
+        return []
+    reasons = [m.reason for m in during if m.state != 0 and m.reason]
+    why = f" (last: {reasons[-1]})" if reasons else ""
+    return [f"the tunnel's interlock intervened during the sweep: {', '.join(counts)}{why}"]
 
 
 def incompleteness(data: BagData, points: int) -> list[str]:
     """Why the recorded sweep is not whole (empty: it is): no sweep result, a failed sweep,
-    fewer steady points than the profile has (its point count is in every /sweep/status)."""
-    out = []
+    fewer steady points than the profile has (its point count is in every /sweep/status), the
+    interlock intervening (:func:`interlock_events`)."""
+    out = interlock_events(data)
     statuses = [m for _, m in data.topic("/sweep/status")]
     failed = [m for m in statuses if m.phase == "failed"]
     if failed:

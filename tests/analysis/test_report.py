@@ -85,3 +85,44 @@ def test_missing_bag_is_a_clear_error(tmp_path: Path) -> None:
     empty = tmp_path / "empty"
     empty.mkdir()
     assert "no .mcap" in analyse(str(empty), 1.0)["problems"][0]
+
+
+def _stamped(t: float, **fields):
+    from types import SimpleNamespace
+
+    stamp = SimpleNamespace(sec=int(t), nanosec=round((t - int(t)) * 1e9))
+    return SimpleNamespace(header=SimpleNamespace(stamp=stamp), **fields)
+
+
+def _safety(t: float, state: int = 0, reason: str = "", watchdog: int = 0, estops: int = 0):
+    return _stamped(
+        t, state=state, reason=reason, watchdog_events=watchdog, emergency_stops=estops, trips=0
+    )
+
+
+def test_an_interlock_event_during_the_sweep_makes_the_run_incomplete(tmp_path: Path) -> None:
+    """The watchdog cutting a controller's command while the sweep runs makes its points
+    suspect; what the interlock did before the sweep began or after it ended does not count."""
+    from rollwing_ros.analysis.report import incompleteness, interlock_events
+    from rollwing_ros.bag.reader import BagData
+
+    def bag(*safety):
+        return BagData(
+            tmp_path,
+            {
+                "/sweep/status": [(0, _stamped(t, phase="dwell", point_count=1)) for t in (10, 50)],
+                "/sweep/result": [(0, _stamped(60.0))],
+                "/safety/status": [(0, m) for m in safety],
+            },
+        )
+
+    quiet = bag(_safety(1.0, watchdog=2), _safety(30.0, watchdog=2), _safety(70, 1, "late", 3))
+    assert interlock_events(quiet) == []
+    lapse = "surfaces: no command from rollwing_gearing for 2.0 s"
+    cut = bag(_safety(1.0), _safety(20.0, 1, lapse, 1), _safety(21.0, 0, "", 1))
+    (why,) = interlock_events(cut)
+    assert "1 watchdog event" in why and lapse in why
+    assert why in incompleteness(cut, 1)
+    stops = bag(_safety(5.0), _safety(40.0, 2, "trip: roll rate 61 rad/s", 0, 2))
+    assert "2 emergency stops" in interlock_events(stops)[0]
+    assert interlock_events(bag()) == []

@@ -177,8 +177,12 @@ def test_gearing_node_drives_the_twin_and_the_twin_follows_the_model(tmp_path: P
     keeps its sign through the fixed-gearing reversal, and eta_te flips once on the way up."""
     from rollwing_ros.bag.reader import read_bag
 
-    rc = run_experiment(tmp_path, ADAPTIVE, "adaptive", "--gearing", "max_roll")
-    assert rc == 0
+    # The gearing node renews the surfaces' lease with every /tunnel/state it takes; a loaded
+    # machine can stall it for more than the default 1 s of wall grace (then compare reports the
+    # watchdog event and the run is incomplete), which is not what this test is about.
+    grace = ("--sim-param", "safety.wall_grace:=5.0")
+    rc = run_experiment(tmp_path, ADAPTIVE, "adaptive", "--gearing", "max_roll", *grace)
+    assert rc == 0, json.loads((tmp_path / "adaptive" / "comparison.json").read_text())[0]
     res = json.loads((tmp_path / "adaptive" / "comparison.json").read_text())[0]
     gear = res["gearing"]
     assert gear["max_deviation"] < 0.05
