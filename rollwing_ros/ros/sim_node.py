@@ -36,9 +36,11 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rollwing_msgs.msg import R30AChannel, SurfaceCommand, TunnelCommand, TunnelState, WingState
 from rosgraph_msgs.msg import Clock
+from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
 
 from rollwing_ros.aeroelastic.config import ConfigError, load_config
+from rollwing_ros.interfaces.rig_description import RigDescription
 from rollwing_ros.interfaces.stamps import to_time
 from rollwing_ros.rig.rig import CommandRejected, Rig
 from rollwing_ros.rig.safety import STATE_ESTOP, STATE_NAMES, STATE_WATCHDOG, Interlock
@@ -128,6 +130,16 @@ class SimNode(Node):
         self.pub_wing = self.create_publisher(WingState, "wing/state", sensor_qos)
         self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", 10)
         self.pub_clock = self.create_publisher(Clock, "clock", 10) if self.own_clock else None
+        # What the twin is (rollwing_ros.ros.rig_description): latched, again on every change.
+        self.description = RigDescription(
+            str(node_values["config"]),
+            int(node_values["seed"]),
+            self.origin,
+            float(node_values["state_rate"]),
+            dict(values),
+        )
+        self.pub_description = self.create_publisher(String, "rig/description", qos.LATCHED)
+        self._description_due = True
         # Commands are polled by the loop after every chunk (poll_commands), not served by the
         # executor, so that they take effect within one chunk of sim time at any time scale.
         self.commands = (
@@ -163,12 +175,32 @@ class SimNode(Node):
 
     def poll_commands(self) -> None:
         """Apply every tunnel and surface command that has arrived, in order (none until the
-        twin knows it is the only one on its domain)."""
+        twin knows it is the only one on its domain). A command that changes the setpoint or the
+        rotations is followed at once by a /tunnel/state or /wing/state stamped at the sim time
+        it took effect, so that a bag records when each command was applied (shadow replay)."""
         if not self.checked_duplicates:
             return
+        if self._description_due:
+            self._description_due = False
+            self.publish_description()
+        st = self.rig.state()
+        before = (st.airspeed_setpoint, st.eta_te, st.eta_le)
+        taken = False
         for inbox, handle in self.commands:
             for msg in inbox.take():
+                taken = True
                 handle(msg)
+        if taken:
+            st = self.rig.state()
+            tunnel = st.airspeed_setpoint != before[0]
+            wing = (st.eta_te, st.eta_le) != before[1:]
+            if tunnel or wing:
+                self.publish_state(tunnel=tunnel, wing=wing)
+
+    def publish_description(self) -> None:
+        """/rig/description: the twin's configuration, seed, time origin and every rig parameter."""
+        msg = String(data=self.description.to_yaml())
+        self.pub_description.publish(msg)
 
     def on_tunnel(self, msg: TunnelCommand) -> None:
         try:
@@ -218,6 +250,8 @@ class SimNode(Node):
         self.rig.reset()
         # Time keeps running: the rig restarts from rest but stamps stay monotonic.
         self.origin += t
+        self.description.origin = self.origin
+        self._description_due = True
         self._next_state = 0.0
         resp.success, resp.message = True, "rig reset: tunnel off, wing at rest"
         return resp
@@ -239,6 +273,8 @@ class SimNode(Node):
                 spec = rig_params.BY_NAME.get(p.name)
                 if spec is not None and spec.apply is not None:
                     spec.apply(self.interlock, v)
+                    self.description.parameters[p.name] = v
+                    self._description_due = True
                 elif p.name == "time_scale":
                     if v < 0.0:
                         raise CommandRejected("time_scale must be >= 0")
@@ -275,16 +311,19 @@ class SimNode(Node):
             self.publish_state()
         self.safety.after_step()
 
-    def publish_state(self) -> None:
+    def publish_state(self, tunnel: bool = True, wing: bool = True) -> None:
         s = self.rig.state()
         cfg = self.rig.cfg
         st = to_time(self.origin + s.time)
-        ts = TunnelState()
-        ts.header.stamp, ts.header.frame_id = st, "tunnel"
-        ts.airspeed, ts.airspeed_setpoint = s.airspeed, s.airspeed_setpoint
-        ts.air_density = cfg.air_density
-        ts.dynamic_pressure = 0.5 * cfg.air_density * s.airspeed**2
-        self.pub_tunnel.publish(ts)
+        if tunnel:
+            ts = TunnelState()
+            ts.header.stamp, ts.header.frame_id = st, "tunnel"
+            ts.airspeed, ts.airspeed_setpoint = s.airspeed, s.airspeed_setpoint
+            ts.air_density = cfg.air_density
+            ts.dynamic_pressure = 0.5 * cfg.air_density * s.airspeed**2
+            self.pub_tunnel.publish(ts)
+        if not wing:
+            return
         w = WingState()
         w.header.stamp, w.header.frame_id = st, "wing"
         rep = Rig.rep103_roll

@@ -8,13 +8,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
 from rollwing_ros.aeroelastic.config import load_config
 from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
+from rollwing_ros.interfaces.rig_description import RigDescription
 from rollwing_ros.interfaces.stamps import header_seconds, to_seconds
 from rollwing_ros.rig.rig import calibrated_friction
 from rollwing_ros.rig.twin_config import twin_from_dict
+from rollwing_ros.ros import qos
 from rollwing_ros.ros.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.launch import NodeProcess, NodeSpec
 
@@ -82,6 +85,19 @@ def test_publishes_within_two_seconds_and_takes_commands(tmp_path: Path) -> None
             assert g.spin_until(lambda: tunnel and tunnel[-1].airspeed > 0.5, 10.0)
             assert tunnel[-1].airspeed_setpoint == 5.0
             assert r30a[-1].header.frame_id == "r30a"
+            # The state at the sim time the command took effect, before the rig moved on: the
+            # first state with the new setpoint still has the old airspeed (0).
+            applied = next(m for m in tunnel if m.airspeed_setpoint == 5.0)
+            assert applied.airspeed == 0.0
+            # What the twin is, latched (a later subscriber gets it too)
+            desc = g.collect(String, "/rig/description", qos.LATCHED)
+            assert g.spin_until(lambda: desc, 10.0)
+            d = RigDescription.from_yaml(desc[0].data)
+            assert (d.config, d.seed) == ("experimental_rig", 0)
+            assert d.parameters["safety.command_timeout"] == 0.0
+            assert d.parameters["torsional_stiffness"] == pytest.approx(0.032 * 9.80665)
+            period = 1.0 / d.parameters["r30a.sample_rate"]
+            assert d.origin + period == pytest.approx(sim_time(r30a[0]), abs=1e-6)
     finally:
         sim.stop()
     print(f"\nfirst R30A sample {first:.2f} s after launch")
