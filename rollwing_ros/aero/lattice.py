@@ -20,6 +20,10 @@ HingeRule = Literal["overlap", "collocation"]
 FloatArray = NDArray[np.floating[Any]]
 
 
+#: Upper bound of a surface's effectiveness factor (1.0 is thin-airfoil theory).
+MAX_EFFECTIVENESS = 2.0
+
+
 @dataclass(frozen=True)
 class ControlSurface:
     """A full-depth hinged control surface.
@@ -28,11 +32,22 @@ class ControlSurface:
         chord_fraction: surface chord as a fraction of the wing chord c (0 < E < 1).
         span_start: inboard end, as a fraction of the wing span l measured from the root.
         span_end: outboard end, likewise.
+        effectiveness: factor on the aerodynamic effect of the surface's rotation (the downwash
+            it sets, column T_t or T_l of Eq. 10); 1.0 is the paper's model, thin-airfoil theory
+            on the lattice. A real surface does less: the flow leaks through the hinge gap and
+            the boundary layer thickens over the deflected surface, so its lift and moment per
+            unit rotation fall below the potential-flow values. The standard correction is an
+            empirical factor on the theoretical flap effectiveness (USAF Stability and Control
+            DATCOM, Hoak et al. 1978, Sec. 6.1.1.1, the correction of the theoretical lift
+            effectiveness of plain flaps; Abbott & von Doenhoff, Theory of Wing Sections, 1959,
+            on the measured effectiveness of plain and sealed flaps), typically 0.7-0.9 for a
+            plain flap with a gap. Calibration (rollwing_ros.calibration) identifies it from runs.
     """
 
     chord_fraction: float
     span_start: float = 0.0
     span_end: float = 1.0
+    effectiveness: float = 1.0
 
     def __post_init__(self) -> None:
         if not (np.isfinite(self.chord_fraction) and 0.0 < self.chord_fraction < 1.0):
@@ -44,6 +59,11 @@ class ControlSurface:
             raise ValueError(
                 f"control-surface span must satisfy 0 <= start < end <= 1 "
                 f"(got {self.span_start}, {self.span_end})"
+            )
+        if not (np.isfinite(self.effectiveness) and 0.0 < self.effectiveness <= MAX_EFFECTIVENESS):
+            raise ValueError(
+                f"control-surface effectiveness must lie in (0, {MAX_EFFECTIVENESS:g}] "
+                f"(got {self.effectiveness})"
             )
 
 

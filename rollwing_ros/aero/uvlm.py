@@ -62,11 +62,17 @@ def transfer_matrix(lat: Lattice) -> FloatArray:
     p_bar = p c/U the non-dimensional roll rate and y the distance from the roll axis (right wing
     rising for p > 0). Positive alpha is nose up, positive eta_te trailing edge down, positive
     eta_le leading edge up: each raises the local incidence, so each gives positive lift.
+    A surface's effectiveness factor (ControlSurface.effectiveness, 1.0 in the paper's model)
+    multiplies its column, and so every aerodynamic effect of its rotation.
     """
     t_alpha = np.ones(lat.n_wing)
     t_p = np.zeros(lat.n_wing) if lat.two_d else np.repeat(lat.y_mid, lat.km)
     t_te = lat.surface_weights(lat.te, leading=False).ravel()
     t_le = lat.surface_weights(lat.le, leading=True).ravel()
+    if lat.te is not None:
+        t_te = t_te * lat.te.effectiveness
+    if lat.le is not None:
+        t_le = t_le * lat.le.effectiveness
     return np.column_stack([t_alpha, -t_p, t_te, t_le])
 
 

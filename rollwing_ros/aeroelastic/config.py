@@ -119,6 +119,7 @@ def _surface(d: dict[str, Any] | None, where: str) -> ControlSurface | None:
             float(d["chord_fraction"]),
             float(d.get("span_start", 0.0)),
             float(d.get("span_end", 1.0)),
+            float(d.get("effectiveness", 1.0)),
         )
     except (KeyError, TypeError, ValueError) as err:
         raise ConfigError(f"{where}: {err}") from err

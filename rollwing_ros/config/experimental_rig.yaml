@@ -8,8 +8,10 @@ geometry:
   fuselage_radius: {value: 1.27, unit: cm}   # r_f: fuselage diameter 2.54 cm
 surfaces:
   # 1.73 cm of 10.16 cm = 17.03 % c, full span, hinged at the leading and trailing edges.
-  trailing_edge: {chord_fraction: 0.17028, span_start: 0.0, span_end: 1.0}
-  leading_edge: {chord_fraction: 0.17028, span_start: 0.0, span_end: 1.0}
+  # effectiveness: factor on the aerodynamic effect of a rotation (1.0: the paper's model, thin-
+  # airfoil theory; hinge-gap and viscous losses make it < 1: rollwing_ros.aero.lattice).
+  trailing_edge: {chord_fraction: 0.17028, span_start: 0.0, span_end: 1.0, effectiveness: 1.0}
+  leading_edge: {chord_fraction: 0.17028, span_start: 0.0, span_end: 1.0, effectiveness: 1.0}
 structure:
   elastic_axis: 0.25                                   # x_e/c: the flat spring at c/4
   torsional_stiffness: {value: 0.032, unit: kgf*m/rad} # measured K_alpha (printed "kg/rad")

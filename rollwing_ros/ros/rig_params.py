@@ -12,7 +12,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any
 
-from rollwing_ros.aeroelastic.config import RigConfig
+from rollwing_ros.aero.lattice import MAX_EFFECTIVENESS
+from rollwing_ros.aeroelastic.config import ConfigError, RigConfig
 from rollwing_ros.rig.rig import CommandRejected
 from rollwing_ros.rig.safety import Interlock
 from rollwing_ros.rig.twin_config import TwinConfig
@@ -107,6 +108,26 @@ def _safety(field: str) -> tuple[Callable[..., Any], Callable[..., tuple[RigConf
     )
 
 
+def _effectiveness(
+    which: str,
+) -> tuple[Callable[..., Any], Callable[..., tuple[RigConfig, TwinConfig]]]:
+    """A control surface's effectiveness factor (1.0 without that surface: nothing to scale)."""
+
+    def get(c: RigConfig, t: TwinConfig) -> float:
+        surface = getattr(c, which)
+        return 1.0 if surface is None else float(surface.effectiveness)
+
+    def put(c: RigConfig, t: TwinConfig, v: float) -> tuple[RigConfig, TwinConfig]:
+        surface = getattr(c, which)
+        if surface is None:
+            if v != 1.0:
+                raise ConfigError(f"the rig has no {which} surface to give an effectiveness")
+            return c, t
+        return replace(c, **{which: replace(surface, effectiveness=float(v))}), t
+
+    return get, put
+
+
 _fb = _sub("friction", "breakaway_moment")
 _fs = _sub("friction", "sliding_moment")
 _ri = _twin("roll_inertia")
@@ -145,6 +166,21 @@ SPECS: tuple[ParamSpec, ...] = (
         unit="rad",
     ),
     ParamSpec("gearing_ratio", "initial r = eta_le/eta_te", -10.0, 10.0, *_cfg("gearing_ratio")),
+    ParamSpec(
+        "effectiveness.trailing_edge",
+        "factor on the aerodynamic effect of the trailing-edge rotation (1: thin-airfoil "
+        "theory, the paper's model; < 1: hinge-gap and viscous losses)",
+        0.01,
+        MAX_EFFECTIVENESS,
+        *_effectiveness("te"),
+    ),
+    ParamSpec(
+        "effectiveness.leading_edge",
+        "factor on the aerodynamic effect of the leading-edge rotation (as the trailing edge's)",
+        0.01,
+        MAX_EFFECTIVENESS,
+        *_effectiveness("le"),
+    ),
     ParamSpec(
         "lattice.km", "chordwise vortex elements on the wing", 1, 400, *_sub("lattice", "km")
     ),

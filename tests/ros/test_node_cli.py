@@ -89,6 +89,8 @@ def test_every_sim_parameter_with_a_unit_in_the_yaml_has_one() -> None:
         "elastic_axis",
         "spring_locked",
         "gearing_ratio",
+        "effectiveness.trailing_edge",
+        "effectiveness.leading_edge",
         "lattice.km",
         "lattice.kn",
         "lattice.n_wake",
