@@ -19,6 +19,8 @@ from datetime import datetime
 from pathlib import Path
 
 from rollwing_ros.analysis.report import analyse, headline, write
+from rollwing_ros.config.params_file import read_params_file
+from rollwing_ros.ros import rig_params
 from rollwing_ros.ros.experiment import ExperimentFailed, run
 from rollwing_ros.ros.launch import parse_assignments
 from rollwing_ros.sweep.profile import ProfileError, load_profile, shipped_profiles
@@ -49,6 +51,13 @@ def main(argv: list[str] | None = None) -> int:
         default=[],
         metavar="NAME:=VALUE",
         help="a parameter for the sim node (repeatable), e.g. state_rate:=20.0",
+    )
+    ap.add_argument(
+        "--params-file",
+        type=Path,
+        default=None,
+        help="a ROS 2 params file for the sim node (for instance a calibration.yaml of "
+        "python -m rollwing_ros.calibrate); --sim-param values override it",
     )
     ap.add_argument(
         "--gearing",
@@ -85,6 +94,10 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.monotonic()
     try:
         sim_params = parse_assignments(args.sim_param)
+        if args.params_file is not None:
+            given = read_params_file(args.params_file)
+            rig_params.check_overrides(given, str(args.params_file))
+            sim_params = {**given, **sim_params}
         gear = (
             None
             if args.gearing is None

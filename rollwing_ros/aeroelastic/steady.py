@@ -51,6 +51,38 @@ class SteadySolution:
     diverged: NDArray[np.bool_]
 
 
+def rest_state(
+    h: FloatArray, kbar: FloatArray, b: FloatArray, spring_locked: bool
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The wing held at p = 0 (Eq. 13 with p_bar = 0): twist, the right wing's rolling moment at
+    rest (Eq. 24, on rho U^2 c^3) and the effective torsional stiffness K_bar + H00 (inf locked).
+
+    ``h`` is the 2 x 4 matrix H, ``kbar`` = 1/lambda, ``b`` = H[:, 2:] . (eta_te, eta_le)."""
+    if spring_locked:
+        k_eff = np.full_like(kbar, np.inf)
+        alpha = np.zeros_like(kbar)
+    else:
+        k_eff = kbar + h[0, 0]
+        alpha = -b[0] / k_eff
+    return alpha, b[1] + h[1, 0] * alpha, k_eff
+
+
+def rolling_state(
+    h: FloatArray, k_eff: FloatArray, b: FloatArray, m_fric: ArrayLike, spring_locked: bool
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The steadily rolling wing (Eqs. 13, 15 with the friction moment ``m_fric`` = M_d_bar
+    sgn(p) on the roll): twist, p_bar and the rolling torsional stiffness (divergence at <= 0)."""
+    if spring_locked:
+        p_roll = (m_fric - b[1]) / h[1, 1]
+        return np.zeros_like(p_roll), p_roll, np.full_like(p_roll, np.inf)
+    det = k_eff * h[1, 1] - h[0, 1] * h[1, 0]
+    # Cramer on [[k_eff, H01], [H10, H11]] [alpha, p] = [-b0, m_fric - b1]
+    rhs0, rhs1 = -b[0], m_fric - b[1]
+    alpha = (rhs0 * h[1, 1] - h[0, 1] * rhs1) / det
+    p_roll = (k_eff * rhs1 - h[1, 0] * rhs0) / det
+    return alpha, p_roll, k_eff - h[0, 1] * h[1, 0] / h[1, 1]
+
+
 class SteadyAeroelastic:
     """The steady aeroelastic model of one lattice and elastic axis."""
 
@@ -103,26 +135,10 @@ class SteadyAeroelastic:
         h = self.H
         b = h[:, 2] * eta_te + h[:, 3] * eta_le  # moments of the surfaces alone
         kbar = 1.0 / lam_a
-        if spring_locked:
-            k_eff = np.full_like(lam_a, np.inf)
-            alpha_rest = np.zeros_like(lam_a)
-        else:
-            k_eff = kbar + h[0, 0]
-            alpha_rest = -b[0] / k_eff
-        m_rest = b[1] + h[1, 0] * alpha_rest
+        alpha_rest, m_rest, k_eff = rest_state(h, kbar, b, spring_locked)
         stuck = np.abs(m_rest) <= fr
         m_fric = fr * np.sign(m_rest)
-        if spring_locked:
-            p_roll = (m_fric - m_rest) / h[1, 1]
-            alpha_roll = np.zeros_like(lam_a)
-            stiff_roll = np.full_like(lam_a, np.inf)
-        else:
-            det = k_eff * h[1, 1] - h[0, 1] * h[1, 0]
-            # Cramer on [[k_eff, H01], [H10, H11]] [alpha, p] = [-b0, m_fric - b1]
-            rhs0, rhs1 = -b[0], m_fric - b[1]
-            alpha_roll = (rhs0 * h[1, 1] - h[0, 1] * rhs1) / det
-            p_roll = (k_eff * rhs1 - h[1, 0] * rhs0) / det
-            stiff_roll = k_eff - h[0, 1] * h[1, 0] / h[1, 1]
+        alpha_roll, p_roll, stiff_roll = rolling_state(h, k_eff, b, m_fric, spring_locked)
         alpha = np.where(stuck, alpha_rest, alpha_roll)
         p_bar = np.where(stuck, 0.0, p_roll)
         diverged = np.where(stuck, k_eff <= 0.0, stiff_roll <= 0.0)

@@ -496,3 +496,23 @@ def defaults(cfg: RigConfig, twin: TwinConfig) -> dict[str, Any]:
 def rig_node_params(cfg: RigConfig, twin: TwinConfig) -> tuple[NodeParam, ...]:
     """The rig parameters as the node declares them, defaulting to this configuration."""
     return tuple(spec.param(cfg, twin) for spec in SPECS)
+
+
+def check_overrides(values: dict[str, Any], source: str) -> None:
+    """Refuse, as the node does at start-up, a parameter that does not exist or a number outside
+    its range (ConfigError naming ``source``, the parameter and the nearest valid name)."""
+    import difflib
+
+    known: dict[str, Any] = {p.name: p for p in NODE_PARAMS}
+    known.update({s.name: s for s in SPECS})
+    for name, v in values.items():
+        spec = known.get(name)
+        if spec is None:
+            near = difflib.get_close_matches(name, list(known), n=1)
+            hint = f"; did you mean '{near[0]}'?" if near else ""
+            raise ConfigError(f"{source}: unknown parameter '{name}'{hint}")
+        lo, hi = spec.lo, spec.hi
+        if isinstance(v, bool) or not isinstance(v, int | float):
+            continue
+        if v != v or (lo is not None and v < lo) or (hi is not None and v > hi):
+            raise ConfigError(f"{source}: {name} = {v} is outside its range {lo}..{hi}")

@@ -1,0 +1,10 @@
+"""Calibration: rig parameters identified from recorded runs and from the paper's printed speeds.
+
+The model is the paper's steady aeroelastic equilibrium with the stick rule (Eqs. 13, 15, 24-25,
+rollwing_ros.aeroelastic.steady) and the twin's two friction moments (breakaway from rest,
+sliding while rolling), evaluated in closed form along a sweep's path of airspeeds, never by time
+marching. Modules: parameters (what can be fitted), stick_model (the model as a function of the
+parameters), measurements (steady points and transition speeds from bags), speeds (the paper's
+experimental speeds as a data file), fit (bounded least squares, confidence, separability),
+output (calibration.json/.yaml, figure, table).
+"""

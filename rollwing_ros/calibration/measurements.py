@@ -1,0 +1,221 @@
+"""What a calibration fits to: runs, each a path of airspeeds with measured steady points and
+measured events (the speeds where the wing started or stopped), from bags.
+
+From a bag (rollwing_ros.analysis.steady_points): one steady point per setpoint plateau, in the
+order taken, with the surfaces (/wing/state) and the spring at its window. A point rolls in the
+sign of its mean roll rate, or is stuck (|mean| below the stuck threshold). Between two
+consecutive points of different regimes lies an event: a start (stuck to rolling), a stop
+(rolling to stuck), or both (rolling one way to rolling the other: the wing passed reversal
+between them); the event is known to lie between the two speeds. Events are taken only within a
+stretch of points at the same surfaces and spring (a gearing run changes the surfaces with the
+speed: its roll rates are fitted, its events are not).
+
+Weights (stated assumptions): a steady point's roll rate is good to 1 % (half the sweeps'
+settling tolerance) or 0.02 rad/s, whichever is larger; an event known to lie in [a, b] is taken
+at the middle with the standard deviation of a uniform distribution, (b - a)/sqrt(12), at least
+0.05 m/s.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass, field
+from pathlib import Path as FilePath
+
+import numpy as np
+
+from rollwing_ros.analysis.steady_points import steady_points, surfaces_at
+from rollwing_ros.bag.reader import BagData, BagError, read_bag
+from rollwing_ros.calibration.stick_model import START, STOP, Path
+from rollwing_ros.interfaces import rig_description
+from rollwing_ros.interfaces.rig_description import DescriptionError, RigDescription
+from rollwing_ros.interfaces.stamps import header_seconds
+from rollwing_ros.sweep.summary import RISING
+
+TOPICS = ("/r30a", "/tunnel/state", "/wing/state", rig_description.TOPIC)
+RATE_REL, RATE_ABS = 0.01, 0.02
+EVENT_MIN_SIGMA = 0.05
+
+
+class MeasurementError(ValueError):
+    """Data that cannot be calibrated on; the message names the file and what is missing."""
+
+
+@dataclass(frozen=True)
+class MeasuredPoint:
+    """A steady point: airspeed m/s, roll rate rad/s (paper sign), its weight, direction (0:
+    stuck), surfaces rad, spring, branch, and its index on the run's path."""
+
+    airspeed: float
+    roll_rate: float
+    sigma: float
+    direction: int
+    eta_te: float
+    eta_le: float
+    locked: bool
+    branch: int
+    index: int
+
+
+@dataclass(frozen=True)
+class MeasuredEvent:
+    """A start or stop known to lie in [lo, hi] m/s, near path position ``position``."""
+
+    kind: str
+    lo: float
+    hi: float
+    position: float
+    branch: int
+    label: str
+    #: Standard deviation, m/s (None: that of a uniform distribution over [lo, hi]).
+    uncertainty: float | None = None
+
+    @property
+    def speed(self) -> float:
+        return 0.5 * (self.lo + self.hi)
+
+    @property
+    def sigma(self) -> float:
+        if self.uncertainty is not None:
+            return self.uncertainty
+        return max((self.hi - self.lo) / math.sqrt(12.0), EVENT_MIN_SIGMA)
+
+
+@dataclass
+class Run:
+    """One path with what was measured along it."""
+
+    name: str
+    path: Path
+    points: list[MeasuredPoint] = field(default_factory=list)
+    events: list[MeasuredEvent] = field(default_factory=list)
+    #: Measured values left out of the fit, each with the reason.
+    excluded: list[str] = field(default_factory=list)
+    #: The rig description the bag holds (None: none recorded, or not a bag).
+    description: RigDescription | None = None
+
+
+def read_run(path: str | FilePath, window: float = 1.0, stuck_threshold: float = 0.05) -> Run:
+    """The run a bag holds. Raises MeasurementError naming what is missing."""
+    try:
+        data = read_bag(path, TOPICS)
+    except BagError as err:
+        raise MeasurementError(str(err)) from err
+    for topic, why in (("/tunnel/state", "the tunnel's speed"), ("/r30a", "the roll rate")):
+        if not data.topic(topic):
+            raise MeasurementError(f"{path}: no {topic} in the bag: {why} is unknown")
+    pts = steady_points(data, window, stuck_threshold)
+    if not pts:
+        raise MeasurementError(
+            f"{path}: no steady points (no setpoint held for {window:g} s with R30A samples)"
+        )
+    surf = surfaces_at(data, pts, window)
+    if not data.topic("/wing/state") or any(not math.isfinite(a) for a, _ in surf):
+        raise MeasurementError(
+            f"{path}: no /wing/state at the steady points: the surfaces are unknown"
+        )
+    locked = _locked_at(data, [p.stamp for p in pts])
+    direction = [0 if p.stuck else (1 if p.roll_rate > 0.0 else -1) for p in pts]
+    path_, index = Path.through(
+        [p.airspeed for p in pts], [a for a, _ in surf], [b for _, b in surf], locked
+    )
+    points = [
+        MeasuredPoint(
+            p.airspeed,
+            p.roll_rate,
+            max(RATE_REL * abs(p.roll_rate), RATE_ABS),
+            d,
+            a,
+            b,
+            lk,
+            p.branch,
+            i,
+        )
+        for p, (a, b), lk, d, i in zip(pts, surf, locked, direction, index, strict=True)
+    ]
+    run = Run(str(path), path_, points, description=_description(data, path))
+    run.events = _events(points)
+    leave_out_conflicts(run)
+    return run
+
+
+def leave_out_conflicts(run: Run) -> None:
+    """Leave out a falling branch's last stop that the stick rule cannot reach: when the wing
+    stays at rest from that stop down to the end of the run while on the rising branch it broke
+    free from rest at a lower speed with the same surfaces and spring. At rest the rule decides by
+    the airspeed alone, so no parameters give both; the conflict is reported, not fitted."""
+    falling = [e for e in run.events if e.branch != RISING]
+    if not falling or falling[-1].kind != STOP:
+        return
+    last = falling[-1]
+    starts = [e for e in run.events if e.branch == RISING and e.kind == START and e.hi < last.lo]
+    if not starts:
+        return
+    first = starts[0]
+    run.events.remove(last)
+    run.excluded.append(
+        f"{run.name}: the falling stop at {last.speed:.2f} m/s lies above the rising start at "
+        f"{first.speed:.2f} m/s: the wing at rest at {first.speed:.2f} m/s broke free on the way up "
+        "but stayed at rest there on the way down. At rest the stick rule decides by the airspeed "
+        "alone (same surfaces, same spring), so no parameters of the quasi-static model reach "
+        "both; left out of the fit (a friction that changed between the two branches, or a "
+        "dynamic effect, would explain it)"
+    )
+
+
+def _locked_at(data: BagData, stamps: list[float]) -> list[bool]:
+    wing = data.topic("/wing/state")
+    if not wing:
+        return [False] * len(stamps)
+    t = np.array([header_seconds(m) for _, m in wing])
+    lk = [bool(m.spring_locked) for _, m in wing]
+    return [lk[max(int(np.searchsorted(t, s, side="right")) - 1, 0)] for s in stamps]
+
+
+def _description(data: BagData, path: str | FilePath) -> RigDescription | None:
+    msgs = data.topic(rig_description.TOPIC)
+    if not msgs:
+        return None
+    try:
+        return RigDescription.from_yaml(msgs[0][1].data)
+    except DescriptionError as err:
+        raise MeasurementError(f"{path}: {err}") from err
+
+
+def _same_setting(a: MeasuredPoint, b: MeasuredPoint) -> bool:
+    return (
+        abs(a.eta_te - b.eta_te) < 1e-6 and abs(a.eta_le - b.eta_le) < 1e-6 and a.locked == b.locked
+    )
+
+
+def _events(points: list[MeasuredPoint]) -> list[MeasuredEvent]:
+    out = []
+    first = points[0]
+    if first.direction != 0:
+        # rolling at the first point: it started on the way up from rest
+        out.append(
+            MeasuredEvent(
+                START,
+                0.5,
+                first.airspeed,
+                first.index / 2,
+                first.branch,
+                "start before the first point",
+            )
+        )
+    for a, b in itertools.pairwise(points):
+        if a.direction == b.direction or not _same_setting(a, b):
+            continue
+        lo, hi = sorted((a.airspeed, b.airspeed))
+        pos = 0.5 * (a.index + b.index)
+        where = f"between {a.airspeed:.2f} and {b.airspeed:.2f} m/s"
+        if a.direction != 0:
+            out.append(MeasuredEvent(STOP, lo, hi, pos, b.branch, f"stop {where}"))
+        if b.direction != 0:
+            out.append(MeasuredEvent(START, lo, hi, pos, b.branch, f"start {where}"))
+    return out
+
+
+def branch_name(branch: int) -> str:
+    return "rising" if branch == RISING else "falling"
