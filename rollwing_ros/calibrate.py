@@ -27,24 +27,18 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from rollwing_ros.aeroelastic.config import ConfigError, RigConfig, load_config
 from rollwing_ros.calibration import output
 from rollwing_ros.calibration.fit import FitResult, calibrate
 from rollwing_ros.calibration.measurements import MeasurementError, Run, read_run
 from rollwing_ros.calibration.parameters import (
-    BREAKAWAY,
     DEFAULT_FIT,
     PARAMETERS,
-    SLIDING,
     parse_fit,
-    starting_values,
 )
 from rollwing_ros.calibration.speeds import PAPER_SPEEDS, read_speeds
-from rollwing_ros.calibration.stick_model import StickModel
+from rollwing_ros.calibration.stick_model import StickModel, starting_point
 from rollwing_ros.config.params_file import ParamsFileError, read_params_file
-from rollwing_ros.rig.rig import DryFriction
 from rollwing_ros.rig.twin_config import TwinConfig, twin_from_dict
 from rollwing_ros.ros import rig_params
 
@@ -74,27 +68,6 @@ def configuration(
         return rig_params.apply(cfg, twin, overrides)
     except (ValueError, TypeError) as err:
         raise ConfigError(f"{source}: {err}") from err
-
-
-def resolved(model: StickModel, cfg: RigConfig, twin: TwinConfig) -> dict[str, float]:
-    """Every identifiable parameter's value, the friction as the twin resolves it
-    (rollwing_ros.rig.rig.calibrated_friction: both wings at rest at the start and stop speeds,
-    unless given), evaluated with the stick model of the same geometry."""
-    theta = starting_values(cfg, DryFriction(0.0, 0.0))
-    spec = twin.friction
-    lk = np.array([cfg.spring_locked])
-
-    def at_rest(u: float) -> float:
-        eta_le = spec.calibration_gearing * cfg.eta_te
-        m = model.rest_moment(theta, np.array([u]), np.array([cfg.eta_te]), np.array([eta_le]), lk)
-        return abs(float(m[0]))
-
-    breakaway = (
-        spec.breakaway_moment if spec.breakaway_moment is not None else at_rest(spec.start_speed)
-    )
-    sliding = spec.sliding_moment if spec.sliding_moment is not None else at_rest(spec.stop_speed)
-    theta[BREAKAWAY], theta[SLIDING] = breakaway, min(sliding, breakaway)
-    return theta
 
 
 def check_bags(runs: list[Run], config: str, values: dict[str, Any], fit: tuple[str, ...]) -> None:
@@ -128,7 +101,7 @@ def recorded_values(model: StickModel, runs: list[Run], config: str) -> dict[str
     for run in runs:
         if run.description is not None:
             cfg, twin = configuration(config, run.description.parameters, run.name)
-            return resolved(model, cfg, twin)
+            return starting_point(model, cfg, twin)
     return None
 
 
@@ -193,7 +166,7 @@ def main(argv: list[str] | None = None) -> int:
         overrides.pop("config", None)
         cfg, twin = configuration(config, overrides, str(args.params_file or config))
         model = StickModel(cfg)
-        start = resolved(model, cfg, twin)
+        start = starting_point(model, cfg, twin)
         check_bags(runs, config, {**rig_params.defaults(cfg, twin)}, fit)
         if not any(p.direction != 0 for r in runs for p in r.points) and not any(
             r.events for r in runs

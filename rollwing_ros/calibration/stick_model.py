@@ -29,7 +29,17 @@ from rollwing_ros.aero import loads
 from rollwing_ros.aero.uvlm import VortexLattice
 from rollwing_ros.aeroelastic.config import RigConfig
 from rollwing_ros.aeroelastic.steady import rest_state, rolling_state
-from rollwing_ros.calibration.parameters import BREAKAWAY, ELASTIC_AXIS, LE, SLIDING, STIFFNESS, TE
+from rollwing_ros.calibration.parameters import (
+    BREAKAWAY,
+    ELASTIC_AXIS,
+    LE,
+    SLIDING,
+    STIFFNESS,
+    TE,
+    starting_values,
+)
+from rollwing_ros.rig.rig import DryFriction
+from rollwing_ros.rig.twin_config import TwinConfig
 
 FloatArray = NDArray[np.floating[Any]]
 
@@ -213,3 +223,24 @@ def roll_rate_along(model: StickModel, theta: dict[str, float], path: Path) -> F
     p = model.rolling_rate(theta, path.airspeed, path.eta_te, path.eta_le, path.locked, d)
     out: FloatArray = np.where(d == 0.0, 0.0, p)
     return out
+
+
+def starting_point(model: StickModel, cfg: RigConfig, twin: TwinConfig) -> dict[str, float]:
+    """Every identifiable parameter's value, the friction as the twin resolves it
+    (rollwing_ros.rig.rig.calibrated_friction: both wings at rest at the start and stop speeds,
+    unless given), evaluated with the stick model of the same geometry."""
+    theta = starting_values(cfg, DryFriction(0.0, 0.0))
+    spec = twin.friction
+    lk = np.array([cfg.spring_locked])
+
+    def at_rest(u: float) -> float:
+        eta_le = spec.calibration_gearing * cfg.eta_te
+        m = model.rest_moment(theta, np.array([u]), np.array([cfg.eta_te]), np.array([eta_le]), lk)
+        return abs(float(m[0]))
+
+    breakaway = (
+        spec.breakaway_moment if spec.breakaway_moment is not None else at_rest(spec.start_speed)
+    )
+    sliding = spec.sliding_moment if spec.sliding_moment is not None else at_rest(spec.stop_speed)
+    theta[BREAKAWAY], theta[SLIDING] = breakaway, min(sliding, breakaway)
+    return theta

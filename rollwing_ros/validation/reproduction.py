@@ -12,6 +12,7 @@ import numpy as np
 
 from rollwing_ros.validation import aero_cases, figures, paper, rolling_cases
 from rollwing_ros.validation.aero_notes import NOTES as AERO_NOTES
+from rollwing_ros.validation.calibration_study import run_study
 from rollwing_ros.validation.report import deviations, entry_table
 from rollwing_ros.validation.rolling_notes import NOTES as ROLLING_NOTES
 
@@ -269,6 +270,11 @@ def write_reproduction(out: Path, log: Callable[[str], None]) -> list[str]:
     ]
     md += aero_markdown(results)
     md += ["", *rolling_markdown(results)]
+    log("calibration on the paper's experimental speeds")
+    study, study_md, study_figs = run_study(out)
+    results["calibration"] = study
+    figs += study_figs
+    md += ["", *study_md]
     md += ["", "## Deviations over 5 % and their most likely causes", ""]
     md += deviations(results, notes)
     results["figures"] = figs

@@ -5,8 +5,7 @@ from __future__ import annotations
 import pytest
 
 from rollwing_ros.aeroelastic.config import RigConfig, load_config
-from rollwing_ros.calibrate import resolved
-from rollwing_ros.calibration.stick_model import StickModel
+from rollwing_ros.calibration.stick_model import StickModel, starting_point
 from rollwing_ros.rig.twin_config import twin_from_dict
 
 
@@ -22,4 +21,4 @@ def model(cfg) -> StickModel:
 
 @pytest.fixture(scope="session")
 def start(cfg, model) -> dict[str, float]:
-    return resolved(model, cfg, twin_from_dict(cfg.extra["twin"]))
+    return starting_point(model, cfg, twin_from_dict(cfg.extra["twin"]))
