@@ -285,17 +285,31 @@ def test_services_reset_and_lock_spring_and_params_file(tmp_path: Path) -> None:
     R30AChannel, _, TunnelCommand, _, WingState = msgs()
     from std_srvs.srv import SetBool
 
-    params = tmp_path / "params.yaml"
-    params.write_text(
-        "rollwing_sim:\n  ros__parameters:\n    r30a.sample_rate: 500.0\n    state_rate: 50.0\n"
-    )
+    # the params file as python -m rollwing_ros.calibrate writes it, taken as it is
+    from rollwing_ros.calibration.output import params_yaml
+
+    calibrated = {
+        "torsional_stiffness": 0.27,
+        "friction.breakaway_moment": 0.0055,
+        "friction.sliding_moment": 0.002,
+        "effectiveness.trailing_edge": 0.9,
+        "effectiveness.leading_edge": 1.2,
+        "elastic_axis": 0.26,
+    }
+    params = tmp_path / "calibration.yaml"
+    params.write_text(params_yaml(calibrated, "experimental_rig", "calibrated"))
     domain = fresh_domain_id()
-    sim = start_sim(tmp_path, domain, {**SIM_TIME, **FAST}, params_file=str(params))
+    rates = {"r30a.sample_rate": 500.0, "state_rate": 50.0}
+    sim = start_sim(tmp_path, domain, {**SIM_TIME, **FAST, **rates}, params_file=str(params))
     try:
         with Graph(domain) as g:
             r30a = g.collect(R30AChannel, "/r30a")
             wing = g.collect(WingState, "/wing/state")
-            assert g.spin_until(lambda: len(r30a) > 50, 10.0), sim.log()
+            desc = g.collect(String, "/rig/description", qos.LATCHED)
+            # a new configuration: the twin computes its modal basis first (seconds)
+            assert g.spin_until(lambda: len(r30a) > 50 and desc, 60.0), sim.log()
+            got = RigDescription.from_yaml(desc[0].data).parameters
+            assert {k: got[k] for k in calibrated} == calibrated
             stamps = np.array([sim_time(m) for m in r30a[-40:]])
             assert np.min(np.diff(stamps)) == pytest.approx(2e-3, abs=2e-9)
             command(g, "/tunnel/command", TunnelCommand(airspeed_setpoint=15.0))
