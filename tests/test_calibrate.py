@@ -13,6 +13,7 @@ from calibration.bag_copies import REF, copy_bag
 
 from rollwing_ros import calibrate
 from rollwing_ros.aeroelastic.config import load_config
+from rollwing_ros.calibration.speeds import PAPER_SPEEDS
 from rollwing_ros.calibration.stick_model import StickModel, starting_point
 from rollwing_ros.config.params_file import read_params_file
 from rollwing_ros.interfaces.rig_description import RigDescription
@@ -132,7 +133,7 @@ def test_bad_input_is_refused_with_a_reason(
     for name, content in files.items():
         paths[name] = tmp_path / f"{name}.yaml"
         paths[name].write_text(yaml.safe_dump(content))
-    speeds = yaml.safe_load(calibrate.PAPER_SPEEDS.read_text())
+    speeds = yaml.safe_load(PAPER_SPEEDS.read_text())
     del speeds["runs"][1]["gearing_ratio"]
     paths["speeds_missing"] = tmp_path / "speeds.yaml"
     paths["speeds_missing"].write_text(yaml.safe_dump(speeds))

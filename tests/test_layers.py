@@ -21,6 +21,7 @@ LAYERS = (
     "interfaces",
     "bag",
     "analysis",
+    "calibration",
     "validation",
     "ros",
 )

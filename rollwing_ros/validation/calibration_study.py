@@ -170,7 +170,52 @@ def markdown(res: dict[str, Any]) -> list[str]:
         + ".",
         "",
     ]
+    md += interpretation(res)
     for why in res["excluded"]:
         md.append(f"Left out: {why}.")
     md += ["", "![calibration](calibration_paper_speeds.png)", ""]
     return md
+
+
+def interpretation(res: dict[str, Any]) -> list[str]:
+    """What the numbers say, from the numbers."""
+    k0 = res["start"]["torsional_stiffness"]
+    k1 = res["calibrated_r0"]["torsional_stiffness"]["value"]
+    le = res["calibrated_all"]["effectiveness.leading_edge"]
+    rms = res["rms"]
+    starts = {
+        row["run"]: row
+        for row in res["events"]
+        if row["event"] == "rising start" and row["held_out"]
+    }
+    miss = ", ".join(
+        f"{run.split('_')[0]} predicted {_fmt(row['calibrated_r0'], 1)} m/s against "
+        f"{row['experiment']:.1f}"
+        for run, row in starts.items()
+    )
+    out = [
+        f"What it says. Calibrated on r = 0 the stiffness falls from {k0:.4g} to {k1:.4g} N m/rad "
+        f"({100 * (k1 / k0 - 1):+.0f} %): the measured reversal band lies below the model's, and "
+        f"the r = 0 speeds come within {_fmt(rms['calibrated_r0']['r0'])} m/s RMS. The held-out "
+        f"r = +-1 speeds are then predicted within {_fmt(rms['calibrated_r0']['held_out'])} m/s "
+        f"RMS (the twin with the paper's parameters: {_fmt(rms['twin']['held_out'])}). The "
+        f"prediction misses the starts most ({miss}): the leading edge's share of the moment "
+        "at rest is not the model's.",
+    ]
+    if le["held"] is None:
+        out += [
+            "",
+            f"On every speed the fit takes the leading-edge factor to {le['value']:.2f} +- "
+            f"{le['ci95']:.2f}. Speeds decide only ratios of the surfaces' factors and the "
+            "friction moments (the trailing edge's factor is held at 1 and reported as "
+            "inseparable), so this is the same as a trailing-edge factor of "
+            f"{1 / le['value']:.2f} with a leading-edge factor of 1 and both friction moments "
+            f"times {1 / le['value']:.2f}. The physical reading is that one: a trailing edge "
+            "doing less than thin-airfoil theory, as hinge-gap and viscous losses make it (plain-flap corrections are typically "
+            "0.7-0.9, rollwing_ros.aero.lattice). The remaining misfit (reduced chi-square "
+            f"{res['chi2_reduced']['all']:.1f} at +-0.3 m/s) is the model's shape: with one "
+            "breakaway moment the fit finds no setting that starts r = +1 at 7.5 m/s and "
+            "r = -1 at 12 m/s while r = 0 starts at 10.3 m/s and the bands stay where they "
+            "are measured.",
+        ]
+    return out
