@@ -19,9 +19,7 @@ from datetime import datetime
 from pathlib import Path
 
 from rollwing_ros.analysis.report import analyse, headline, write
-from rollwing_ros.config.params_file import read_params_file
-from rollwing_ros.ros import rig_params
-from rollwing_ros.ros.experiment import ExperimentFailed, run
+from rollwing_ros.ros.experiment import ExperimentFailed, run, sim_parameters
 from rollwing_ros.ros.launch import parse_assignments
 from rollwing_ros.sweep.profile import ProfileError, load_profile, shipped_profiles
 from rollwing_ros.validation import paper
@@ -55,9 +53,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--params-file",
         type=Path,
-        default=None,
-        help="a ROS 2 params file for the sim node (for instance a calibration.yaml of "
-        "python -m rollwing_ros.calibrate); --sim-param values override it",
+        help="a ROS 2 params file for the sim node (such as calibrate's calibration.yaml); "
+        "--sim-param values override it",
     )
     ap.add_argument(
         "--gearing",
@@ -93,11 +90,7 @@ def main(argv: list[str] | None = None) -> int:
     bag = args.bags / name
     t0 = time.monotonic()
     try:
-        sim_params = parse_assignments(args.sim_param)
-        if args.params_file is not None:
-            given = read_params_file(args.params_file)
-            rig_params.check_overrides(given, str(args.params_file))
-            sim_params = {**given, **sim_params}
+        sim_params = sim_parameters(args.sim_param, args.params_file)
         gear = (
             None
             if args.gearing is None

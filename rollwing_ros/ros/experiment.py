@@ -20,10 +20,11 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.qos import QoSProfile
 
-from rollwing_ros.ros import qos
+from rollwing_ros.config.params_file import read_params_file
+from rollwing_ros.ros import qos, rig_params
 from rollwing_ros.ros.bridge import bridge_spec, layout_path
 from rollwing_ros.ros.graph import Graph, fresh_domain_id
-from rollwing_ros.ros.launch import NodeProcess, NodeSpec
+from rollwing_ros.ros.launch import NodeProcess, NodeSpec, parse_assignments
 from rollwing_ros.ros.recorder import recorded_count
 from rollwing_ros.ros.supervision import supervised_env
 from rollwing_ros.sweep.plan import require_runnable, rig_limits
@@ -280,3 +281,13 @@ def set_time_scale(g: Graph, scale: float) -> None:
     refused = g.set_parameters("rollwing_sim", {"time_scale": scale})
     if refused:
         raise ExperimentFailed(f"the sim node refused time_scale: {'; '.join(refused)}")
+
+
+def sim_parameters(assignments: list[str], params_file: Path | None) -> dict[str, Any]:
+    """The sim node's parameters: a params file's (checked as the node checks them) under the
+    NAME:=VALUE assignments; ValueError names a bad one."""
+    given = {}
+    if params_file is not None:
+        given = read_params_file(params_file)
+        rig_params.check_overrides(given, str(params_file))
+    return {**given, **parse_assignments(assignments)}
