@@ -195,3 +195,24 @@ def test_gearing_node_drives_the_twin_and_the_twin_follows_the_model(tmp_path: P
     assert seq == list(range(1, len(seq) + 1))
     signs = [v > 0 for v in te if abs(v) > 1e-9]
     assert sum(a != b for a, b in itertools.pairwise(signs)) == 2  # up through 24.9, down again
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        ("rollwing_sim:\n  ros__parameters:\n    torsional_stifness: 0.3\n", "did you mean"),
+        ("rollwing_sim:\n  ros__parameters:\n    torsional_stiffness: -1.0\n", "outside its range"),
+        ("other:\n  ros__parameters: {}\n", "no parameters for rollwing_sim"),
+        ("[1, 2\n", "not valid YAML"),
+    ],
+)
+def test_a_bad_params_file_is_refused_before_anything_starts(
+    tmp_path: Path, capsys, content: str, message: str
+) -> None:
+    f = tmp_path / "calibration.yaml"
+    f.write_text(content)
+    argv = ["--profile", "ref_r0_flexible", "--bags", str(tmp_path), "--params-file", str(f)]
+    assert experiment.main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and str(f) in err and "Traceback" not in err
+    assert not any(tmp_path.glob("*/metadata.yaml"))
