@@ -200,6 +200,7 @@ def figure(
     before: dict[str, float],
     after: dict[str, float],
     out: FilePath,
+    labels: tuple[str, str] = ("before", "after"),
 ) -> None:
     """One panel per run: measured points and events, the model before (dashed) and after."""
     import matplotlib
@@ -211,7 +212,7 @@ def figure(
     fig, axes = plt.subplots(n, 1, figsize=(7.5, 2.6 * n), squeeze=False)
     for ax, run in zip(axes[:, 0], runs, strict=True):
         u = run.path.airspeed
-        for theta, style, label in ((before, "--", "before"), (after, "-", "after")):
+        for theta, style, label in ((before, "--", labels[0]), (after, "-", labels[1])):
             p = roll_rate_along(model, theta, run.path)
             up = np.arange(u.size) <= int(np.argmax(u))
             ax.plot(u[up], p[up], style, color="C0", lw=1, label=f"model {label}, rising")

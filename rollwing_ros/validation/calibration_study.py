@@ -107,7 +107,8 @@ def run_study(out: Path) -> tuple[dict[str, Any], list[str], list[str]]:
     out.mkdir(parents=True, exist_ok=True)
     fig = out / "calibration_paper_speeds"
     s = output.summary(model, runs, fit_all, {"config": cfg.name})
-    output.figure(model, runs, s, fit_r0.values, fit_all.values, fig)
+    labels = ("calibrated on r = 0", "calibrated on all")
+    output.figure(model, runs, s, fit_r0.values, fit_all.values, fig, labels)
     return results, markdown(results), [fig.with_suffix(".png").name]
 
 
