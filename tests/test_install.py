@@ -90,12 +90,14 @@ def test_the_package_data_is_installed(installed: tuple[Installation, Path]) -> 
         "from rollwing_ros.sweep.profile import shipped_profiles, PROFILE_DIR;"
         "from rollwing_ros.ros.bridge import layout_path;"
         "from rollwing_ros.aeroelastic.config import load_config;"
-        "print(PROFILE_DIR, layout_path().is_file(), load_config('numerical_study') is not None);"
+        "from rollwing_ros.calibration.speeds import PAPER_SPEEDS;"
+        "print(PROFILE_DIR, layout_path().is_file(), load_config('numerical_study') is not None,"
+        " PAPER_SPEEDS.is_file());"
         "print(*shipped_profiles())"
     )
     out = run([str(inst.venv / "bin" / "python"), "-c", code], inst, work, 120)
     where, names = out.splitlines()[:2]
-    assert where.startswith(str(inst.venv)) and where.endswith(" True True"), where
+    assert where.startswith(str(inst.venv)) and where.endswith(" True True True"), where
     assert {"r0_flexible", "r1_rigid", "r-1_flexible", "adaptive_max_roll"} <= set(names.split())
 
 
@@ -121,6 +123,26 @@ def test_the_installed_main_job_and_compare(installed: tuple[Installation, Path]
     for b in bands:
         assert lo <= b[0] <= b[1] <= hi
     assert not math.isnan(ex["reversal_speed_rising"])
+
+    # the run held against the twin: shadowed with its own parameters and seed it follows the
+    # bag; calibrated, it gives back the twin's parameters within the intervals (r = 0: the
+    # leading edge is held, nothing acts on it)
+    recorded = work / "bags" / "r0"
+    run([str(inst.venv / "bin" / "rollwing-shadow"), str(recorded), "--quiet"], inst, work, 600)
+    sh = json.loads((recorded / "shadow" / "shadow.json").read_text())
+    assert not sh["parameters"]["assumed"] and not sh["verdict"]["departs"], sh["verdict"]
+    cal = work / "cal"
+    run(
+        [str(inst.venv / "bin" / "rollwing-calibrate"), str(recorded), "--out", str(cal)],
+        inst,
+        work,
+        300,
+    )
+    c = json.loads((cal / "calibration.json").read_text())
+    assert "effectiveness.leading_edge" in c["held"]
+    for name in ("torsional_stiffness", "friction.sliding_moment"):
+        f = c["fitted"][name]
+        assert abs(f["value"] - f["recorded"]) <= f["ci95"], (name, f)
 
     # compare from the installed package on a reference bag (copied: nothing read from the tree)
     bag = work / "ref_r1_flexible"

@@ -24,6 +24,7 @@ LAYERS = (
     "calibration",
     "validation",
     "ros",
+    "shadow_replay",
 )
 NO_RCLPY = LAYERS[: LAYERS.index("ros")]
 

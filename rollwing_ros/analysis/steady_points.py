@@ -24,12 +24,31 @@ def steady_points(
     r30a = [m for _, m in data.topic("/r30a")]
     if not tunnel or not r30a:
         return []
-    t_tun = np.array([header_seconds(m) for m in tunnel])
-    setp = np.array([m.airspeed_setpoint for m in tunnel])
-    speed = np.array([m.airspeed for m in tunnel])
-    t_r = np.array([header_seconds(m) for m in r30a])
-    rate = -np.array([m.roll_rate for m in r30a])
-    order = np.argsort(t_r)
+    return plateau_points(
+        np.array([header_seconds(m) for m in tunnel]),
+        np.array([m.airspeed_setpoint for m in tunnel]),
+        np.array([m.airspeed for m in tunnel]),
+        np.array([header_seconds(m) for m in r30a]),
+        -np.array([m.roll_rate for m in r30a]),
+        window,
+        stuck_threshold,
+    )
+
+
+def plateau_points(
+    t_tun: np.ndarray,
+    setp: np.ndarray,
+    speed: np.ndarray,
+    t_r: np.ndarray,
+    rate: np.ndarray,
+    window: float = 1.0,
+    stuck_threshold: float = 0.05,
+) -> list[SteadyPoint]:
+    """:func:`steady_points` on columns: tunnel state stamps, setpoints and airspeeds; R30A
+    stamps and roll rates in the paper's sign."""
+    if t_tun.size == 0 or t_r.size == 0:
+        return []
+    order = np.argsort(t_r, kind="stable")
     t_r, rate = t_r[order], rate[order]
     # Plateaus of the setpoint: [first index, last index]; the branch is the direction of the step
     # into the plateau (the first one rises).
@@ -45,16 +64,17 @@ def steady_points(
         t_end = float(t_tun[i1])
         if s <= 0.0 or t_end - float(t_tun[i0]) < window:
             continue
-        sel = (t_r > t_end - window) & (t_r <= t_end)
-        if np.count_nonzero(sel) < 4:
+        lo, hi = np.searchsorted(t_r, [t_end - window, t_end], side="right")
+        if hi - lo < 4:
             continue
         u_sel = (t_tun > t_end - window) & (t_tun <= t_end)
-        mean = float(np.mean(rate[sel]))
+        sel = rate[lo:hi]
+        mean = float(np.mean(sel))
         points.append(
             SteadyPoint(
                 float(np.mean(speed[u_sel])),
                 mean,
-                float(np.std(rate[sel])),
+                float(np.std(sel)),
                 branch,
                 abs(mean) < stuck_threshold,
                 t_end,
