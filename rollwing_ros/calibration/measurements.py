@@ -22,18 +22,18 @@ import itertools
 import math
 from dataclasses import dataclass, field
 from pathlib import Path as FilePath
+from typing import Any
 
 import numpy as np
 
-from rollwing_ros.analysis.steady_points import steady_points, surfaces_at
-from rollwing_ros.bag.reader import BagData, BagError, read_bag
+from rollwing_ros.analysis.steady_points import plateau_points
+from rollwing_ros.bag.columns import read_recording
+from rollwing_ros.bag.reader import BagError
 from rollwing_ros.calibration.stick_model import START, STOP, Path
 from rollwing_ros.interfaces import rig_description
 from rollwing_ros.interfaces.rig_description import DescriptionError, RigDescription
-from rollwing_ros.interfaces.stamps import header_seconds
 from rollwing_ros.sweep.summary import RISING
 
-TOPICS = ("/r30a", "/tunnel/state", "/wing/state", rig_description.TOPIC)
 RATE_REL, RATE_ABS = 0.01, 0.02
 EVENT_MIN_SIGMA = 0.05
 
@@ -97,25 +97,48 @@ class Run:
 
 
 def read_run(path: str | FilePath, window: float = 1.0, stuck_threshold: float = 0.05) -> Run:
-    """The run a bag holds. Raises MeasurementError naming what is missing."""
+    """The run a bag holds (read as columns, rollwing_ros.bag.columns). Raises
+    MeasurementError naming what is missing."""
     try:
-        data = read_bag(path, TOPICS)
+        rec = read_recording(path)
     except BagError as err:
         raise MeasurementError(str(err)) from err
-    for topic, why in (("/tunnel/state", "the tunnel's speed"), ("/r30a", "the roll rate")):
-        if not data.topic(topic):
+    tunnel, r30a, wing = rec.stream("/tunnel/state"), rec.stream("/r30a"), rec.stream("/wing/state")
+    for stream, topic, why in (
+        (tunnel, "/tunnel/state", "the tunnel's speed"),
+        (r30a, "/r30a", "the roll rate"),
+    ):
+        if not len(stream):
             raise MeasurementError(f"{path}: no {topic} in the bag: {why} is unknown")
-    pts = steady_points(data, window, stuck_threshold)
+    pts = plateau_points(
+        tunnel.stamp_ns * 1e-9,
+        tunnel["airspeed_setpoint"],
+        tunnel["airspeed"],
+        r30a.stamp_ns * 1e-9,
+        -r30a["roll_rate"],  # REP 103 on the wire, the paper's sign here
+        window,
+        stuck_threshold,
+    )
     if not pts:
         raise MeasurementError(
             f"{path}: no steady points (no setpoint held for {window:g} s with R30A samples)"
         )
-    surf = surfaces_at(data, pts, window)
-    if not data.topic("/wing/state") or any(not math.isfinite(a) for a, _ in surf):
+    if not len(wing):
         raise MeasurementError(
             f"{path}: no /wing/state at the steady points: the surfaces are unknown"
         )
-    locked = _locked_at(data, [p.stamp for p in pts])
+    t_w = wing.stamp_ns * 1e-9
+    surf, locked = [], []
+    for p in pts:
+        sel = (t_w > p.stamp - window) & (t_w <= p.stamp)
+        if not np.any(sel):
+            raise MeasurementError(
+                f"{path}: no /wing/state in the window of the point at {p.airspeed:.2f} m/s: "
+                "the surfaces are unknown"
+            )
+        surf.append((float(np.mean(wing["eta_te"][sel])), float(np.mean(wing["eta_le"][sel]))))
+        i = max(int(np.searchsorted(t_w, p.stamp, side="right")) - 1, 0)
+        locked.append(bool(wing["spring_locked"][i]))
     direction = [0 if p.stuck else (1 if p.roll_rate > 0.0 else -1) for p in pts]
     path_, index = Path.through(
         [p.airspeed for p in pts], [a for a, _ in surf], [b for _, b in surf], locked
@@ -134,10 +157,21 @@ def read_run(path: str | FilePath, window: float = 1.0, stuck_threshold: float =
         )
         for p, (a, b), lk, d, i in zip(pts, surf, locked, direction, index, strict=True)
     ]
-    run = Run(str(path), path_, points, description=_description(data, path))
+    run = Run(
+        str(path), path_, points, description=_description(rec.topic(rig_description.TOPIC), path)
+    )
     run.events = _events(points)
     leave_out_conflicts(run)
     return run
+
+
+def _description(msgs: list[tuple[int, Any]], path: str | FilePath) -> RigDescription | None:
+    if not msgs:
+        return None
+    try:
+        return RigDescription.from_yaml(msgs[0][1].data)
+    except DescriptionError as err:
+        raise MeasurementError(f"{path}: {err}") from err
 
 
 def leave_out_conflicts(run: Run) -> None:
@@ -162,25 +196,6 @@ def leave_out_conflicts(run: Run) -> None:
         "both; left out of the fit (a friction that changed between the two branches, or a "
         "dynamic effect, would explain it)"
     )
-
-
-def _locked_at(data: BagData, stamps: list[float]) -> list[bool]:
-    wing = data.topic("/wing/state")
-    if not wing:
-        return [False] * len(stamps)
-    t = np.array([header_seconds(m) for _, m in wing])
-    lk = [bool(m.spring_locked) for _, m in wing]
-    return [lk[max(int(np.searchsorted(t, s, side="right")) - 1, 0)] for s in stamps]
-
-
-def _description(data: BagData, path: str | FilePath) -> RigDescription | None:
-    msgs = data.topic(rig_description.TOPIC)
-    if not msgs:
-        return None
-    try:
-        return RigDescription.from_yaml(msgs[0][1].data)
-    except DescriptionError as err:
-        raise MeasurementError(f"{path}: {err}") from err
 
 
 def _same_setting(a: MeasuredPoint, b: MeasuredPoint) -> bool:
