@@ -127,8 +127,11 @@ class R30AChannel:
     def sample_batch(
         self, stamps: NDArray[np.floating[Any]], true_angles: NDArray[np.floating[Any]]
     ) -> R30ABatch:
-        """Digitise the output for the true angles (REP 103, rad) and run the conditioner."""
-        noise = self.rng.standard_normal((2, stamps.shape[0]))
+        """Digitise the output for the true angles (REP 103, rad) and run the conditioner.
+
+        The noise is drawn sample by sample (two values each), so that one seed gives the same
+        samples however the stream is cut into batches (a shadow replay cuts it elsewhere)."""
+        noise = self.rng.standard_normal((stamps.shape[0], 2)).T
         r = self.front_end.read(true_angles, noise)
         angle, rate, status = self.tracker.run(r.angle, r.saturated)
         return R30ABatch(

@@ -75,3 +75,18 @@ def test_same_seed_same_samples_and_reset_restarts() -> None:
 def test_bad_parameters_are_refused(field: str, value: float) -> None:
     with pytest.raises(ValueError, match=field):
         R30AModel(**{field: value})
+
+
+def test_one_seed_gives_the_same_samples_however_the_stream_is_batched() -> None:
+    """The shadow replay samples in other batches than the sim node: with the same seed the
+    channel must give the same samples either way."""
+    from rollwing_ros.rig.r30a import R30AChannel, R30AModel
+
+    t = np.arange(1, 1001) * 1e-3
+    phi = 0.3 * np.sin(2 * np.pi * 1.5 * t)
+    whole = R30AChannel(R30AModel(), seed=5).sample_batch(t, phi)
+    cut = R30AChannel(R30AModel(), seed=5)
+    parts = [cut.sample_batch(t[a:b], phi[a:b]) for a, b in ((0, 7), (7, 400), (400, 1000))]
+    for name in ("output_voltage", "adc_code", "angle", "roll_rate"):
+        joined = np.concatenate([getattr(p, name) for p in parts])
+        np.testing.assert_array_equal(joined, getattr(whole, name), err_msg=name)
