@@ -45,10 +45,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--params-file", type=Path, default=None, help="ROS 2 params file on top")
     ap.add_argument("--out", type=Path, default=None, help="output directory (BAG/shadow)")
     ap.add_argument("--seed", type=int, default=None, help="noise seed (the description's)")
+    ap.add_argument("--no-bag", action="store_true", help="leave out the shadow's own bag")
     ap.add_argument("--quiet", action="store_true", help="no headline line")
     try:
         args = ap.parse_args(argv)
-        sh = shadow(args.bag, args.params_file, args.out, args.seed)
+        sh = shadow(args.bag, args.params_file, args.out, args.seed, not args.no_bag)
     except ShadowInputError as err:
         print(f"shadow: {err}", file=sys.stderr)
         return 2
@@ -58,7 +59,8 @@ def main(argv: list[str] | None = None) -> int:
     if not args.quiet:
         print(headline(sh.result))
         p = sh.paths
-        print(f"wrote {p['json']}, {p['md']}, {p['png']} (.svg), {p['bag']}/")
+        bag = f", {p['bag']}/" if "bag" in p else ""
+        print(f"wrote {p['json']}, {p['md']}, {p['png']} (.svg){bag}")
     for why in sh.result["verdict"]["reasons"]:
         print(f"shadow: {why}", file=sys.stderr)
     return 1 if sh.departs else 0

@@ -177,9 +177,12 @@ def shadow(
     params_file: str | Path | None = None,
     out: str | Path | None = None,
     seed: int | None = None,
+    twin_bag: bool = True,
 ) -> Shadow:
     """Shadow ``bag`` and write every output (module docstring); ShadowInputError for bad input
-    (nothing is written then), OSError if an output cannot be written."""
+    (nothing is written then), OSError if an output cannot be written. ``twin_bag=False``
+    leaves out the shadow's own bag (the residuals are the same; writing a million R30A messages
+    is the larger part of the wall time on a busy 2-core machine)."""
     wall0 = time.perf_counter()
     try:
         rec = read_recording(bag)
@@ -241,7 +244,11 @@ def shadow(
     out_dir = Path(out) if out is not None else default_out(bag)
     out_dir.mkdir(parents=True, exist_ok=True)
     _clear(out_dir)
-    sink = BackgroundBagSink(out_dir / "twin", described, int(stamp_ns(origin + t0)[0]))
+    sink = (
+        BackgroundBagSink(out_dir / "twin", described, int(stamp_ns(origin + t0)[0]))
+        if twin_bag
+        else None
+    )
     try:
         record = step.run(
             [*initial, *schedule.commands],
@@ -270,14 +277,17 @@ def shadow(
         result["timing"]["figure_wall_seconds"] = time.perf_counter() - t_fig
     finally:
         t_bag = time.perf_counter()
-        sink.close()
+        if sink is not None:
+            sink.close()
     result["timing"]["bag_wait_wall_seconds"] = time.perf_counter() - t_bag
     wall = time.perf_counter() - wall0
     result["timing"]["wall_seconds"] = wall
     result["timing"]["ratio"] = (t1 - t0) / wall if wall > 0 else None
     sh = Shadow(result, record, out_dir)
     sh.paths = write_reports(result, out_dir)
-    sh.paths.update(png=out_dir / "shadow.png", svg=out_dir / "shadow.svg", bag=out_dir / "twin")
+    sh.paths.update(png=out_dir / "shadow.png", svg=out_dir / "shadow.svg")
+    if twin_bag:
+        sh.paths["bag"] = out_dir / "twin"
     return sh
 
 

@@ -204,3 +204,12 @@ def test_a_wall_clock_origin_keeps_the_lock_step(fast_twin: Any, tmp_path: Path)
     assert r["commands"]["tunnel"]["at_change_point"] == 4
     assert r["time_history"]["airspeed"]["max_abs"] == 0.0
     assert r["time_history"]["roll_rate"]["n"] == 7 * 200
+
+
+def test_without_its_own_bag_the_shadow_says_the_same(
+    synthetic: Synthetic, same: Shadowed, tmp_path: Path
+) -> None:
+    lean = shadow_cli([str(synthetic.bag), "--out", str(tmp_path / "lean"), "--no-bag"])
+    assert lean.code == 0 and not (tmp_path / "lean" / "twin").exists()
+    assert lean.result["time_history"] == same.result["time_history"]
+    assert lean.result["steady_points"] == same.result["steady_points"]
