@@ -4,7 +4,8 @@ Measures, on a bag of the main job's size (the r0_flexible profile: 115 steady p
 1 kHz, state at 50 Hz; recorded here by the twin without ROS, rollwing_ros.shadow_replay.run_twin,
 unless ``--bag`` names one, for instance a bag of ``python -m rollwing_ros.experiment``):
   * reading the bag into steady points and events (rollwing_ros.calibration.measurements);
-  * the fit alone (rollwing_ros.calibration.fit, five parameters);
+  * the fit alone (rollwing_ros.calibration.fit, five parameters), from the bag's own parameters
+    and from a start 20-30 % off them;
   * the whole command, ``python -m rollwing_ros.calibrate BAG --out DIR`` in-process, figure and
     files included (target: under 10 s).
 
@@ -82,6 +83,17 @@ def main() -> None:
         print(
             f"  fit ({len(DEFAULT_FIT)} parameters)    {f.summary()}  ({f.result.nfev} evaluations)"
         )
+        off = {
+            **start,
+            "torsional_stiffness": 1.2 * start["torsional_stiffness"],
+            "friction.breakaway_moment": 0.7 * start["friction.breakaway_moment"],
+            "friction.sliding_moment": 1.3 * start["friction.sliding_moment"],
+            "effectiveness.trailing_edge": 0.9,
+        }
+        g = measure(lambda: fit(model, [run], off, DEFAULT_FIT), repeats=args.repeats, warmup=0)
+        back = ", ".join(f"{n} {g.result.values[n] / start[n]:.4f}" for n in g.result.fitted)
+        print(f"  fit from 20-30 % off {g.summary()}  ({g.result.nfev} evaluations)")
+        print(f"    found / true: {back}; held: {', '.join(g.result.held) or '-'}")
         out = Path(tmp) / "cal"
         whole = measure(
             lambda: calibrate.main([str(bag), "--out", str(out), "--quiet"]),
