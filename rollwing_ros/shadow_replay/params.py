@@ -29,6 +29,7 @@ from typing import Any
 import yaml
 
 from rollwing_ros.aeroelastic.config import ConfigError, RigConfig, load_config
+from rollwing_ros.config import params_file
 from rollwing_ros.rig.twin_config import TwinConfig, twin_from_dict
 from rollwing_ros.ros import rig_params
 from rollwing_ros.ros.node_params import NodeParam
@@ -97,52 +98,17 @@ def parse_description(text: str) -> Description:
         seed=number("seed", int),
         origin=number("origin", float),
         state_rate=number("state_rate", float),
-        parameters=flatten(params),
+        parameters=params_file.flatten(params),
     )
 
 
-def flatten(tree: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    """Dotted names from nested mappings, as a ROS 2 params file nests them
-    (``tunnel: {max_speed: 40}`` is ``tunnel.max_speed``)."""
-    out: dict[str, Any] = {}
-    for k, v in tree.items():
-        name = f"{prefix}{k}"
-        if isinstance(v, dict):
-            out.update(flatten(v, name + "."))
-        else:
-            out[name] = v
-    return out
-
-
 def read_params_file(path: str | Path) -> dict[str, Any]:
-    """The sim node's parameters in a ROS 2 params file: its ``rollwing_sim`` (or
-    ``/rollwing_sim``) section over the ``/**`` one, dotted names flattened."""
-    p = Path(path)
+    """The sim node's parameters in a ROS 2 params file (rollwing_ros.config.params_file), its
+    errors as ShadowInputError."""
     try:
-        raw = yaml.safe_load(p.read_text())
-    except OSError as err:
-        raise ShadowInputError(f"params file {p}: cannot read: {err.strerror}") from err
-    except yaml.YAMLError as err:
-        raise ShadowInputError(f"params file {p}: not valid YAML: {err}") from err
-    if not isinstance(raw, dict):
-        raise ShadowInputError(f"params file {p}: expected a mapping at the top level")
-    values: dict[str, Any] = {}
-    found = False
-    for key in ("/**", NODE_NAME, "/" + NODE_NAME):
-        section = raw.get(key)
-        if section is None:
-            continue
-        params = section.get("ros__parameters") if isinstance(section, dict) else None
-        if not isinstance(params, dict):
-            raise ShadowInputError(f"params file {p}: '{key}' has no ros__parameters mapping")
-        values.update(flatten(params))
-        found = True
-    if not found:
-        raise ShadowInputError(
-            f"params file {p}: no '{NODE_NAME}' or '/**' section "
-            f"(expected {NODE_NAME}: {{ros__parameters: {{...}}}})"
-        )
-    return {k: v for k, v in values.items() if not k.startswith("qos_overrides.")}
+        return params_file.read_params_file(path, NODE_NAME)
+    except params_file.ParamsFileError as err:
+        raise ShadowInputError(f"params file {err}") from err
 
 
 def _declared(cfg: RigConfig, twin: TwinConfig) -> dict[str, NodeParam]:

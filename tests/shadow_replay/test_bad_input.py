@@ -56,7 +56,7 @@ def test_a_bag_without_what_a_shadow_needs(
         (None, ("params file", "cannot read")),
         ("rollwing_sim: [unclosed", ("params file", "not valid YAML")),
         ("- just\n- a list\n", ("expected a mapping",)),
-        ("other_node:\n  ros__parameters: {x: 1}\n", ("no 'rollwing_sim' or '/**' section",)),
+        ("other_node:\n  ros__parameters: {x: 1}\n", ("no parameters for rollwing_sim",)),
         (
             yaml.safe_dump({"rollwing_sim": {"ros__parameters": {"torsional_stifness": 0.3}}}),
             ("unknown parameter 'torsional_stifness'", "did you mean 'torsional_stiffness'"),
