@@ -128,7 +128,8 @@ def test_the_installed_main_job_and_compare(installed: tuple[Installation, Path]
     # bag; calibrated, it gives back the twin's parameters within the intervals (r = 0: the
     # leading edge is held, nothing acts on it)
     recorded = work / "bags" / "r0"
-    run([str(inst.venv / "bin" / "rollwing-shadow"), str(recorded), "--quiet"], inst, work, 600)
+    shadow = [str(inst.venv / "bin" / "rollwing-shadow"), str(recorded), "--quiet", "--no-bag"]
+    run(shadow, inst, work, 600)
     sh = json.loads((recorded / "shadow" / "shadow.json").read_text())
     assert not sh["parameters"]["assumed"] and not sh["verdict"]["departs"], sh["verdict"]
     cal = work / "cal"

@@ -1,7 +1,6 @@
 """Identification verified: bags recorded by the twin (rollwing_ros.shadow_replay.run_twin, the
 sim node's own rig and interlock, R30A noise on) under known, perturbed parameters give them back
-through python -m rollwing_ros.calibrate, within the intervals it reports; data that cannot
-determine a parameter make it say so."""
+through python -m rollwing_ros.calibrate, within the intervals it reports."""
 
 from __future__ import annotations
 
@@ -72,7 +71,9 @@ def recorded(tmp_path_factory) -> tuple[dict[str, float], list[Path]]:
     cfg, twin = rig_params.apply(cfg0, twin0, values)
     d = tmp_path_factory.mktemp("identification")
     bags = []
-    for r in (0.0, 1.0, -1.0):
+    # r = +1 and -1: the two surfaces act together and against each other, which separates
+    # their factors (r = 0 alone holds the leading edge: tests/test_calibrate.py)
+    for r in (1.0, -1.0):
         cmds, until = schedule(UP + DOWN, cfg.eta_te, r * cfg.eta_te)
         bag = d / f"r{r:+.0f}"
         origin = 1.8e9
@@ -108,16 +109,3 @@ def test_perturbed_parameters_are_recovered_within_the_reported_intervals(
         assert f["ci95"] < 0.25 * truth[name], name  # an interval that says something
         assert f["recorded"] == pytest.approx(truth[name], rel=1e-9)
     assert all(math.isfinite(v) for row in s["correlation"]["matrix"] for v in row)
-
-
-def test_data_that_cannot_determine_a_parameter_say_so(recorded, tmp_path: Path) -> None:
-    """r = 0 alone: nothing acts on the leading edge. Its factor is held at the start value and
-    named; the others are still recovered."""
-    truth, bags = recorded
-    out = tmp_path / "r0"
-    assert calibrate.main([str(bags[0]), "--out", str(out), "--quiet"]) == 0
-    s = json.loads((out / "calibration.json").read_text())
-    assert s["held"][LE]["value"] == 1.0 and "do not depend" in s["held"][LE]["reason"]
-    for name in (STIFFNESS, SLIDING):
-        f = s["fitted"][name]
-        assert abs(f["value"] - truth[name]) <= f["ci95"], name

@@ -31,3 +31,4 @@ def test_reproduce_writes_json_markdown_and_figures(tmp_path: Path) -> None:
         assert (tmp_path / name).stat().st_size > 10_000
     md = (tmp_path / "REPRODUCTION.md").read_text()
     assert "**unexplained**" not in md
+    assert "held out" in md and data["calibration"]["rms"]["calibrated_all"]["all"] is not None
