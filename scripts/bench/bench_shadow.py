@@ -10,7 +10,7 @@ Measures, without ROS (rollwing_ros.shadow_replay):
     the physics;
   * shadowing that bag with ``python -m rollwing_ros.shadow`` (its ``main``): the sim-to-wall
     ratio end to end (read, twin, residuals, bag, figure, JSON), median of ``--repeats`` runs
-    (target >= 30x real time), with the phases of the last run;
+    (target >= 30x real time), with the phases of the last run; and with ``--no-bag``;
   * the residuals of that same-parameters shadow: time-history RMS of the roll rate against the
     noise level, the steady-point residuals, the speeds side by side.
 
@@ -96,6 +96,16 @@ def main() -> None:
     figure(
         f"shadow replay end to end: {Stats(ratios).spread('x real time', '.1f')} "
         f"(target >= 30x); wall {Stats(walls).spread(' s', '.1f', n=False)}"
+    )
+    lean = []
+    for i in range(args.repeats):
+        out = work / f"lean_{i}"
+        shutil.rmtree(out, ignore_errors=True)
+        with Timer() as t:
+            shadow_main([str(bag), "--out", str(out), "--quiet", "--no-bag"])
+        lean.append(result["timing"]["recorded_sim_seconds"] / t.seconds)
+    figure(
+        f"shadow replay without its own bag (--no-bag): {Stats(lean).spread('x real time', '.1f')}"
     )
     tm = result["timing"]
     print(
