@@ -130,7 +130,8 @@ class SimNode(Node):
         self.pub_wing = self.create_publisher(WingState, "wing/state", sensor_qos)
         self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", 10)
         self.pub_clock = self.create_publisher(Clock, "clock", 10) if self.own_clock else None
-        # What the twin is (rollwing_ros.ros.rig_description): latched, again on every change.
+        # What the twin is (rollwing_ros.interfaces.rig_description): latched, again on every
+        # accepted change.
         self.description = RigDescription(
             str(node_values["config"]),
             int(node_values["seed"]),
@@ -258,6 +259,7 @@ class SimNode(Node):
 
     def on_lock(self, req: SetBool.Request, resp: SetBool.Response) -> SetBool.Response:
         self.rig.set_spring_locked(req.data)
+        self.publish_state(tunnel=False)  # the wing state at the sim time of the change
         resp.success = True
         resp.message = "spring locked (rigid)" if req.data else "spring released (flexible)"
         return resp

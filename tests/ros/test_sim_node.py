@@ -96,8 +96,10 @@ def test_publishes_within_two_seconds_and_takes_commands(tmp_path: Path) -> None
             assert (d.config, d.seed) == ("experimental_rig", 0)
             assert d.parameters["safety.command_timeout"] == 0.0
             assert d.parameters["torsional_stiffness"] == pytest.approx(0.032 * 9.80665)
+            # every stamp is origin + k / rate (the subscriber may have missed the first ones)
             period = 1.0 / d.parameters["r30a.sample_rate"]
-            assert d.origin + period == pytest.approx(sim_time(r30a[0]), abs=1e-6)
+            k = np.array([(sim_time(m) - d.origin) / period for m in r30a[:50]])
+            assert np.all(k >= 0.5) and np.max(np.abs(k - np.round(k))) < 0.01, k[:5]
     finally:
         sim.stop()
     print(f"\nfirst R30A sample {first:.2f} s after launch")
