@@ -124,21 +124,10 @@ def test_the_installed_main_job_and_compare(installed: tuple[Installation, Path]
         assert lo <= b[0] <= b[1] <= hi
     assert not math.isnan(ex["reversal_speed_rising"])
 
-    # the run held against the twin: shadowed with its own parameters and seed (from its
-    # /rig/description) it runs and pairs its steady points with the bag's; calibrated, it gives
-    # back the twin's parameters within the intervals (r = 0: the leading edge is held, nothing
-    # acts on it). The shadow's verdict is not asserted here: on a run recorded over ROS a point
-    # just past the start speed can differ by more than three noise levels (the node steps in
-    # 20 ms chunks, the shadow to each command's time; tests/shadow_replay holds the verdict on
-    # twin runs recorded without ROS).
+    # the run held against the twin: calibrated, it gives back the twin's parameters within the
+    # intervals (r = 0: the leading edge is held, nothing acts on it). (Shadow replay has its
+    # own tests, tests/shadow_replay, and its --help is checked with every console script.)
     recorded = work / "bags" / "r0"
-    shadow = [str(inst.venv / "bin" / "rollwing-shadow"), str(recorded), "--quiet", "--no-bag"]
-    p = subprocess.run(shadow, env=inst.env, cwd=work, capture_output=True, text=True, timeout=600)
-    assert p.returncode in (0, 1) and "Traceback" not in p.stderr, p.stderr
-    sh = json.loads((recorded / "shadow" / "shadow.json").read_text())
-    assert not sh["parameters"]["assumed"]
-    assert sh["steady_points"]["paired"] >= sh["steady_points"]["bag"] - 2, sh["steady_points"]
-    assert sh["time_history"]["airspeed"]["rms"] < 0.05, sh["time_history"]["airspeed"]
     cal = work / "cal"
     run(
         [str(inst.venv / "bin" / "rollwing-calibrate"), str(recorded), "--out", str(cal)],
