@@ -4,9 +4,15 @@ Like ``ros2 bag play``: --rate (time scale), --loop, --topics (a selection), --c
 (publish /clock from the bag's time), --wait-for-subscribers S. The QoS of each topic is restored
 from the bag's offered_qos_profiles; messages go out as the recorded CDR bytes, timed by their
 log_time (reception time), as rosbag2 does. A damaged, truncated or empty bag plays what is
-intact and says on stderr what was skipped. Exit codes: 0 everything played; 1 something was
-skipped (or nothing could be played); 2 no such bag or a bad option. See
-rollwing_ros.ros.replayer.
+intact and says on stderr what was skipped.
+
+--expand-blocks: the R30A blocks a twin faster than real time publishes (/r30a/block) go out as
+per-sample /r30a R30AChannel messages instead (with the block topic's QoS), each at its own
+sample's time, in stamp order, as a consumer of /r30a would see them live; --topics /r30a then
+takes the blocks too. Without it blocks replay as blocks.
+
+Exit codes: 0 everything played; 1 something was skipped (or nothing could be played); 2 no such
+bag or a bad option. See rollwing_ros.ros.replayer.
 """
 
 from __future__ import annotations
@@ -47,6 +53,11 @@ def main(argv: list[str] | None = None) -> int:
         default=0.0,
         help="before playing, wait up to this many seconds for a subscriber on each topic",
     )
+    ap.add_argument(
+        "--expand-blocks",
+        action="store_true",
+        help="publish /r30a/block blocks as per-sample /r30a messages, each at its sample's time",
+    )
     args, ros_args = ap.parse_known_args(argv if argv is not None else sys.argv[1:])
     return play(
         args.bag,
@@ -57,6 +68,7 @@ def main(argv: list[str] | None = None) -> int:
         args.clock,
         args.wait_for_subscribers,
         ros_args,
+        args.expand_blocks,
     )
 
 

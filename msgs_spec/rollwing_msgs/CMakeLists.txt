@@ -36,6 +36,8 @@ endfunction()
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/R30AChannel.msg"
+  "msg/R30ABlock.msg"
+  "msg/FlowCredit.msg"
   "msg/TunnelCommand.msg"
   "msg/TunnelState.msg"
   "msg/SurfaceCommand.msg"

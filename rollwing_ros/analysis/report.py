@@ -11,12 +11,15 @@ from typing import Any
 from rollwing_ros.analysis.figure import draw
 from rollwing_ros.analysis.model_curves import gearing_check
 from rollwing_ros.analysis.steady_points import recorded_result, steady_points, summary_dict
+from rollwing_ros.bag.r30a import R30A, R30A_BLOCK
 from rollwing_ros.bag.reader import BagData, BagError, read_bag
 from rollwing_ros.interfaces.stamps import header_seconds
 from rollwing_ros.sweep.summary import RISING, summarise
 
+#: What compare reads of a bag (the R30A channel in both its forms, samples and blocks).
 TOPICS = (
-    "/r30a",
+    R30A,
+    R30A_BLOCK,
     "/tunnel/state",
     "/sweep/result",
     "/sweep/status",
@@ -95,14 +98,16 @@ def analyse(
             "complete": False,
             "incomplete": [str(err)],
         }
-    pts = steady_points(data, window)
+    r30a_problems: list[str] = []
+    pts = steady_points(data, window, problems=r30a_problems)
     rec = recorded_result(data)
     missing = incompleteness(data, len(pts))
     out: dict[str, Any] = {
         "bag": path,
         "complete": not missing,
         "incomplete": missing,
-        "problems": [f"{p.path}: {p.problem}" for p in data.problems],
+        "problems": [f"{p.path}: {p.problem}" for p in data.problems]
+        + [f"{path}: {line}" for line in r30a_problems],
         "messages": {k: len(v) for k, v in data.messages.items()},
         "recorded_result": rec,
         "extracted": summary_dict(summarise(pts)),

@@ -1,5 +1,7 @@
 """Steady points of a recorded sweep, from the bag's R30A channel and tunnel state (not from the
-sweep controller's own result), and the sweep result the bag recorded."""
+sweep controller's own result), and the sweep result the bag recorded. The R30A channel is read
+in whichever form the bag holds it, per-sample /r30a, blocks on /r30a/block or both
+(rollwing_ros.bag.r30a)."""
 
 from __future__ import annotations
 
@@ -8,28 +10,34 @@ from typing import Any
 
 import numpy as np
 
+from rollwing_ros.bag.r30a import r30a_roll_rates
 from rollwing_ros.bag.reader import BagData
 from rollwing_ros.interfaces.stamps import header_seconds
 from rollwing_ros.sweep.summary import FALLING, RISING, SteadyPoint, SweepSummary
 
 
 def steady_points(
-    data: BagData, window: float = 1.0, stuck_threshold: float = 0.05
+    data: BagData,
+    window: float = 1.0,
+    stuck_threshold: float = 0.05,
+    problems: list[str] | None = None,
 ) -> list[SteadyPoint]:
-    """One steady point per setpoint plateau, from the R30A channel and the tunnel state.
+    """One steady point per setpoint plateau, from the R30A channel (its samples on /r30a and
+    /r30a/block alike) and the tunnel state.
 
     Roll rates are returned in the paper's sign (the R30A publishes REP 103, right wing down).
+    A block that cannot be placed in time is left out and said in ``problems`` if given.
     """
     tunnel = [m for _, m in data.topic("/tunnel/state")]
-    r30a = [m for _, m in data.topic("/r30a")]
-    if not tunnel or not r30a:
+    t_r, roll_rate = r30a_roll_rates(data, problems)
+    if not tunnel or t_r.size == 0:
         return []
     return plateau_points(
         np.array([header_seconds(m) for m in tunnel]),
         np.array([m.airspeed_setpoint for m in tunnel]),
         np.array([m.airspeed for m in tunnel]),
-        np.array([header_seconds(m) for m in r30a]),
-        -np.array([m.roll_rate for m in r30a]),
+        t_r,
+        -roll_rate,
         window,
         stuck_threshold,
     )

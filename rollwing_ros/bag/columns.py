@@ -3,11 +3,20 @@
 A finished, sound file of the bag is read fast through its summary's chunk index
 and message indexes (rollwing_ros.bag.mcap_walk); any other file by the salvaging scanner
 (rollwing_ros.bag.salvage), so a bag cut off by a kill or damaged in the middle gives every intact
-chunk, and what was skipped is kept as problem lines. The bulk streams (/r30a, /tunnel/state, /wing/state) are decoded all at once into
-columns (:mod:`rollwing_ros.bag.flat_cdr`), falling back to the message-by-message
-decoder of rollwing_ros.bag.reader when a stream is not flat; the few commands, safety reports
-and descriptions are decoded one by one. Times are kept as integer nanoseconds (the stamps of a
-wall-clock twin are about 1.8e18 ns, beyond a float's exact range).
+chunk, and what was skipped is kept as problem lines. The bulk streams (/r30a, /tunnel/state,
+/wing/state) are decoded all at once into columns (:mod:`rollwing_ros.bag.flat_cdr`), falling back
+to the message-by-message decoder of rollwing_ros.bag.reader when a stream is not flat; the few
+commands, safety reports and descriptions are decoded one by one.
+
+The R30A channel recorded as blocks (/r30a/block, rollwing_msgs/R30ABlock) is expanded into the
+/r30a stream (rollwing_ros.bag.r30a.decode_blocks: each block's arrays concatenated, each
+sample's stamp from its block's, each sample's log time its block's) and merged in stamp order
+with any per-sample /r30a messages, so that a reader of the stream sees the same samples
+whichever form the twin published them in; a block that does not decode is a problem line.
+``counts`` says what the bag holds: messages per recorded topic (blocks, for /r30a/block).
+
+Times are kept as integer nanoseconds (the stamps of a wall-clock twin are about 1.8e18 ns,
+beyond a float's exact range).
 
 :class:`ArrayBag` shows columns as rollwing_ros.bag.reader.BagData does (``topic(name)`` ->
 [(log time ns, message)], with ``msg.header.stamp.sec/nanosec`` and the fields), so that
@@ -26,10 +35,13 @@ from numpy.typing import NDArray
 
 from rollwing_ros.bag.flat_cdr import decode_block, decode_flat
 from rollwing_ros.bag.mcap_walk import Channel, walk
+from rollwing_ros.bag.r30a import R30A, R30A_BLOCK, block_definition_matches, decode_blocks
 from rollwing_ros.bag.reader import BagError, decoder, mcap_files
 from rollwing_ros.bag.salvage import channel_hint, read_metadata, scan
 
 BULK = ("/r30a", "/tunnel/state", "/wing/state")
+#: Topics of blocks, each expanded into the bulk stream it names.
+BLOCKS = {R30A_BLOCK: R30A}
 FEW = (
     "/tunnel/command",
     "/surfaces/command",
@@ -112,7 +124,7 @@ def read_recording(path: str | Path) -> Recording:
     (rollwing_ros.bag.mcap_walk); any other through the salvaging scanner.
     """
     files = mcap_files(path)
-    wanted = {*BULK, *FEW}
+    wanted = {*BULK, *BLOCKS, *FEW}
     parts: dict[str, list[Channel]] = {t: [] for t in wanted}
     schemas: dict[str, Any] = {}
     problems: list[str] = []
@@ -157,6 +169,11 @@ def read_recording(path: str | Path) -> Recording:
     for topic in BULK:
         if parts[topic]:
             rec.streams[topic] = _bulk(topic, parts[topic], schemas.get(topic), problems)
+    for block_topic, topic in BLOCKS.items():
+        if parts[block_topic]:
+            blocks = _blocks(block_topic, parts[block_topic], schemas.get(block_topic), problems)
+            if blocks is not None and len(blocks):
+                rec.streams[topic] = _merge(rec.streams.get(topic), blocks)
     for topic in FEW:
         if parts[topic]:
             items = [
@@ -210,6 +227,42 @@ def _bulk(topic: str, parts: list[Channel], schema: Any, problems: list[str]) ->
         stamp, log = stamp[order], log[order]
         fields = {n: v[order] for n, v in fields.items()}
     return Stream(stamp, log, fields, fast)
+
+
+def _blocks(topic: str, parts: list[Channel], schema: Any, problems: list[str]) -> Stream | None:
+    """The samples of a topic of R30ABlock messages as the columns of the per-sample stream
+    (every field of BULK_FIELDS["/r30a"]), each sample logged at its block's log time; None if
+    the bag's definition of the block is not the one the codec reads."""
+    n = sum(len(p) for p in parts)
+    if schema is not None and not block_definition_matches(schema.data.decode(errors="replace")):
+        what = "1 block" if n == 1 else f"{n} blocks"
+        problems.append(
+            f"{topic}: {what} not read: recorded with another definition of {schema.name} than "
+            "the one this reader decodes"
+        )
+        return None
+    blocks = decode_blocks([d for p in parts for d in p.messages()])
+    line = blocks.problem(topic)
+    if line is not None:
+        problems.append(line)
+    log = blocks.per_sample(np.concatenate([p.log_ns for p in parts]))
+    names = BULK_FIELDS[BLOCKS[topic]]
+    fields = {k: blocks.fields.get(k, np.zeros(len(blocks))) for k in names}
+    return Stream(blocks.stamp_ns, log, fields)
+
+
+def _merge(samples: Stream | None, blocks: Stream) -> Stream:
+    """Per-sample messages and expanded blocks as one stream in stamp order (the per-sample
+    messages first at equal stamps)."""
+    parts = [blocks] if samples is None or len(samples) == 0 else [samples, blocks]
+    stamp = np.concatenate([p.stamp_ns for p in parts])
+    log = np.concatenate([p.log_ns for p in parts])
+    fields = {k: np.concatenate([p.fields[k] for p in parts]) for k in blocks.fields}
+    order = np.argsort(stamp, kind="stable")
+    if not np.all(order == np.arange(order.shape[0])):
+        stamp, log = stamp[order], log[order]
+        fields = {k: v[order] for k, v in fields.items()}
+    return Stream(stamp, log, fields, all(p.fast for p in parts))
 
 
 def _few(

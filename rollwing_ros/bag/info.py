@@ -4,6 +4,11 @@ count and per topic its type, count and offered QoS.
 Each file is described from its MCAP summary (statistics and channels) when the writer finished
 it, and by scanning it (rollwing_ros.bag.salvage) when not, or when asked to (``scan=True``, which
 also checks every chunk). The table says which, and what the scan could not read.
+
+For the R30A blocks (/r30a/block, rollwing_msgs/R30ABlock) a scanned file also says how many
+samples its blocks hold (``Samples:``; the scan has every message in hand). A summary counts
+messages only, so a file described from its summary leaves the samples unsaid rather than
+reading every chunk for them.
 """
 
 from __future__ import annotations
@@ -16,8 +21,10 @@ from typing import Any
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
 
-from rollwing_ros.bag.salvage import bag_files, channel_hint, read_metadata, scan
+from rollwing_ros.bag.r30a import BLOCK_TYPE
+from rollwing_ros.bag.salvage import Scan, bag_files, channel_hint, read_metadata, scan
 from rollwing_ros.interfaces.qos import parse_profiles
+from rollwing_ros.interfaces.r30a_block import BlockError, decode
 
 
 @dataclass
@@ -26,6 +33,8 @@ class TopicSummary:
     type: str
     count: int = 0
     qos: list[dict[str, Any]] = field(default_factory=list)
+    #: For R30A blocks: the samples they hold (None: not known, the file was not scanned).
+    samples: int | None = None
 
 
 @dataclass
@@ -68,8 +77,16 @@ class BagInfo:
         out: dict[str, TopicSummary] = {}
         for f in self.files:
             for t in f.topics.values():
-                agg = out.setdefault(t.name, TopicSummary(t.name, t.type, 0, t.qos))
+                agg = out.get(t.name)
+                if agg is None:
+                    out[t.name] = TopicSummary(t.name, t.type, t.count, t.qos, t.samples)
+                    continue
                 agg.count += t.count
+                # the samples of a topic are known only if every file says them
+                if agg.samples is None or t.samples is None:
+                    agg.samples = None
+                else:
+                    agg.samples += t.samples
         return out
 
     def as_dict(self) -> dict[str, Any]:
@@ -89,7 +106,12 @@ class BagInfo:
             "end_ns": self.end_ns,
             "message_count": self.count,
             "topics": {
-                t.name: {"type": t.type, "count": t.count, "qos": t.qos}
+                t.name: {
+                    "type": t.type,
+                    "count": t.count,
+                    "qos": t.qos,
+                    **({"samples": t.samples} if t.samples is not None else {}),
+                }
                 for t in self.topics().values()
             },
             "problems": self.problems,
@@ -147,6 +169,7 @@ def _from_scan(f: Path, meta: dict[str, Any] | None) -> FileSummary:
             ch.topic, TopicSummary(ch.topic, schema.name if schema else "", 0, _qos(ch.metadata))
         )
         t.count += n
+    problems = sc.problems() + _count_samples(sc, topics)
     times = [m.log_time for m in sc.messages]
     return FileSummary(
         f,
@@ -156,8 +179,35 @@ def _from_scan(f: Path, meta: dict[str, Any] | None) -> FileSummary:
         max(times) if times else None,
         len(sc.messages),
         topics,
-        sc.problems(),
+        problems,
     )
+
+
+def _count_samples(sc: Scan, topics: dict[str, TopicSummary]) -> list[str]:
+    """Set the samples of each topic of R30A blocks from its scanned messages; the problem lines
+    for blocks that do not decode."""
+    blocks = {
+        cid
+        for cid, ch in sc.channels.items()
+        if getattr(sc.schemas.get(ch.schema_id), "name", "") == BLOCK_TYPE
+    }
+    samples = dict.fromkeys((sc.channels[cid].topic for cid in blocks), 0)
+    bad: dict[str, int] = {}
+    for m in sc.messages:
+        if m.channel_id in blocks:
+            topic = sc.channels[m.channel_id].topic
+            try:
+                samples[topic] += len(decode(m.data))
+            except BlockError:
+                bad[topic] = bad.get(topic, 0) + 1
+    for topic, n in samples.items():
+        if topic in topics:
+            topics[topic].samples = n
+    return [
+        f"{sc.path}: {topic}: {'a block' if n == 1 else f'{n} blocks'} undecodable (its samples "
+        "not counted)"
+        for topic, n in bad.items()
+    ]
 
 
 def _qos(metadata: dict[str, str]) -> list[dict[str, Any]]:
@@ -219,9 +269,10 @@ def format_info(info: BagInfo) -> str:
     topics = sorted(info.topics().values(), key=lambda t: t.name)
     for i, t in enumerate(topics):
         head = "Topic information: " if i == 0 else pad
+        samples = f" | Samples: {t.samples}" if t.samples is not None else ""
         lines.append(
             f"{head}Topic: {t.name} | Type: {t.type} | Count: {t.count} | "
-            f"Serialization Format: cdr | QoS: {qos_text(t.qos)}"
+            f"Serialization Format: cdr | QoS: {qos_text(t.qos)}{samples}"
         )
     if not topics:
         lines.append("Topic information: (none)")

@@ -101,17 +101,43 @@ class R30ACdr:
         status: NDArray[np.integer[Any]],
     ) -> bytes:
         """The messages back to back, ``self.size`` bytes each; stamps in seconds (>= 0)."""
-        n = stamps.shape[0]
-        buf = np.frombuffer(self.template * n, dtype=np.uint8).copy()
-        out = buf.view(self.dtype)  # writes go into buf, whose padding stays as in the template
         sec = np.floor(stamps)
         nsec = np.minimum(np.rint((stamps - sec) * 1e9), 999_999_999)
-        out["sec"] = sec.astype(np.int64)
-        out["nanosec"] = nsec.astype(np.int64)
-        out["output_voltage"] = output_voltage
-        out["excitation_voltage"] = excitation_voltage
-        out["adc_code"] = adc_code
-        out["angle"] = angle
-        out["roll_rate"] = roll_rate
-        out["status"] = status
+        return self._fill(
+            sec.astype(np.int64),
+            nsec.astype(np.int64),
+            output_voltage,
+            excitation_voltage,
+            adc_code,
+            angle,
+            roll_rate,
+            status,
+        )
+
+    def serialize_ns(
+        self,
+        stamps_ns: NDArray[np.integer[Any]],
+        output_voltage: NDArray[np.floating[Any]],
+        excitation_voltage: NDArray[np.floating[Any]],
+        adc_code: NDArray[np.integer[Any]],
+        angle: NDArray[np.floating[Any]],
+        roll_rate: NDArray[np.floating[Any]],
+        status: NDArray[np.integer[Any]],
+    ) -> bytes:
+        """:meth:`serialize` with the stamps as integer nanoseconds, kept exactly (a wall-clock
+        stamp in float seconds is good to a few hundred ns only): for samples whose stamps come
+        as integers, such as those of a recorded R30ABlock."""
+        sec, nsec = np.divmod(np.asarray(stamps_ns, dtype=np.int64), 1_000_000_000)
+        return self._fill(
+            sec, nsec, output_voltage, excitation_voltage, adc_code, angle, roll_rate, status
+        )
+
+    def _fill(self, sec: NDArray[np.int64], nsec: NDArray[np.int64], *values: Any) -> bytes:
+        n = sec.shape[0]
+        buf = np.frombuffer(self.template * n, dtype=np.uint8).copy()
+        out = buf.view(self.dtype)  # writes go into buf, whose padding stays as in the template
+        out["sec"] = sec
+        out["nanosec"] = nsec
+        for (name, _, _), v in zip(FIELDS[2:], values, strict=True):
+            out[name] = v
         return buf.tobytes()

@@ -126,3 +126,28 @@ def test_an_interlock_event_during_the_sweep_makes_the_run_incomplete(tmp_path: 
     stops = bag(_safety(5.0), _safety(40.0, 2, "trip: roll rate 61 rad/s", 0, 2))
     assert "2 emergency stops" in interlock_events(stops)[0]
     assert interlock_events(bag()) == []
+
+
+def test_compare_says_the_same_of_a_bag_with_r30a_blocks(tmp_path: Path, capsys) -> None:
+    """The synthetic sweep of tests/bag/r30a_bags.py with its R30A recorded per sample and as
+    /r30a/block blocks (the same samples): compare's output is the same but for the bag's name
+    and its message counts. (The sweep has no sweep status or result: partial is accepted.)"""
+    import json
+
+    from bag.r30a_bags import write_sweep
+
+    from rollwing_ros import compare
+
+    out = {}
+    for form in ("samples", "blocks"):
+        bag = write_sweep(tmp_path / form, form)
+        args = [str(bag), "--out", str(tmp_path / f"out_{form}"), "--quiet", "--accept-partial"]
+        assert compare.main(args) == 0
+        (out[form],) = json.loads((tmp_path / f"out_{form}" / "comparison.json").read_text())
+    a, b = out["samples"], out["blocks"]
+    assert "/r30a" not in b["messages"] and b["messages"]["/r30a/block"] == 75
+    assert len(b["points"]) == 5 and b["extracted"]["start_speed"] == 12.0
+    for res in (a, b):
+        del res["bag"], res["messages"]
+    assert a == b
+    assert capsys.readouterr().out.count(": 5 steady points") == 2

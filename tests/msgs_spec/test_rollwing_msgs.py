@@ -38,6 +38,17 @@ EXPECTED_FIELDS: dict[str, dict[str, str]] = {
         "roll_rate": "double",
         "status": "uint8",
     },
+    "R30ABlock": {
+        **HEADER,
+        "sample_period": "double",
+        "output_voltage": "sequence<double>",
+        "excitation_voltage": "sequence<double>",
+        "adc_code": "sequence<int32>",
+        "angle": "sequence<double>",
+        "roll_rate": "sequence<double>",
+        "status": "sequence<uint8>",
+    },
+    "FlowCredit": {**HEADER, "reader": "string", "final": "boolean"},
     "TunnelCommand": {
         **HEADER,
         "airspeed_setpoint": "double",

@@ -63,3 +63,19 @@ def test_an_empty_batch_is_no_bytes() -> None:
     cdr = R30ACdr("r30a")
     empty = {k: v[:0] for k, v in _batch(0).items()}
     assert cdr.serialize(**empty) == b""
+
+
+def test_stamps_in_nanoseconds_are_kept_exactly() -> None:
+    """serialize_ns: the same bytes as serialize where a stamp in seconds is exact, and a
+    wall-clock stamp to the nanosecond (in float seconds it is good to some 200 ns only)."""
+    cdr = R30ACdr("r30a")
+    b = _batch(50)
+    values = {k: v for k, v in b.items() if k != "stamps"}
+    whole = np.arange(b["stamps"].size, dtype=np.int64) * 250_000_000  # quarter seconds
+    assert cdr.serialize_ns(whole, **values) == cdr.serialize(whole * 1e-9, **values)
+    wall = 1_797_134_244_228_991_135 + np.arange(b["stamps"].size, dtype=np.int64) * 1_000_001
+    data = cdr.serialize_ns(wall, **values)
+    for i in range(wall.size):
+        m = deserialize_message(data[i * cdr.size : (i + 1) * cdr.size], R30AChannel)
+        assert m.header.stamp.sec * 10**9 + m.header.stamp.nanosec == wall[i]
+        assert m.roll_rate == b["roll_rate"][i] and m.adc_code == b["adc_code"][i]
