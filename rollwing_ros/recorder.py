@@ -6,7 +6,9 @@ counted from sequence numbers; SIGINT or SIGTERM finalises the bag. Crash safe: 
 most the open chunk (--max-chunk-duration of log time), and metadata.yaml says what the closed
 chunks hold. While it runs it reports what is in the bag on /diagnostics (status
 ``rollwing_recorder``). Exit codes: 0 stopped by SIGINT or --duration; 143 stopped by SIGTERM (the
-bag finalised too); 2 an output that exists or a bad option. A bag left by a killed recorder:
+bag finalised too); 2 an output that exists or a bad option. Flow control: it reports its progress
+on the twin's R30A stream on /flow/credit, so the twin runs no faster than it records
+(rollwing_ros.ros.flow; --no-flow-control leaves that out). A bag left by a killed recorder:
 ``python -m rollwing_ros.bag info|reindex|recover``. See rollwing_ros.ros.recorder.
 """
 
@@ -61,6 +63,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--fsync", action="store_true", help="ask the disk to keep every closed chunk (power loss)"
     )
+    ap.add_argument(
+        "--no-flow-control",
+        action="store_true",
+        help="do not send /flow/credit: the twin is not held to this recorder's pace (what it "
+        "cannot take is then lost, and counted)",
+    )
     args, ros_args = ap.parse_known_args(argv if argv is not None else sys.argv[1:])
     return record(
         args.output,
@@ -72,6 +80,7 @@ def main(argv: list[str] | None = None) -> int:
         args.max_bag_size,
         args.max_bag_duration,
         args.fsync,
+        flow_control=not args.no_flow_control,
     )
 
 

@@ -12,7 +12,9 @@ time should not pay the executor for every message (at the twin's sim-time rates
 overhead alone takes a core). It drains a raw, best-effort inbox (bytes only), reads each message's
 ``header.stamp`` straight from the CDR bytes, and deserialises just the messages whose stamps are at
 least ``1 / rate`` apart: what it keeps is spaced evenly in stamp time whatever the publisher's rate
-or the time scale.
+or the time scale. :class:`R30ASampler` does the same for the twin's R30A channel in either of
+its forms (per-sample /r30a, /r30a/block), and keeps the newest stamp it has taken for a reader
+that sends flow-control credit.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 from rclpy.serialization import deserialize_message
 
+from rollwing_ros.interfaces import r30a_block
 from rollwing_ros.interfaces.stamps import cdr_header_stamp
 
 _ids = itertools.count()
@@ -102,3 +105,55 @@ class StampSampler:
 
     def destroy(self) -> None:
         self._inbox.destroy()
+
+
+class R30ASampler:
+    """(stamp s, roll rate rad/s) of the R30A channel from /r30a and /r30a/block, at most ``rate``
+    per second of stamp time, oldest first; ``newest_ns``: the newest sample stamp taken."""
+
+    def __init__(self, owner: Node, rate: float, depth: int = 5000):
+        from rollwing_msgs.msg import R30ABlock, R30AChannel
+
+        self.samples = StampSampler(owner, R30AChannel, "r30a", rate, depth)
+        qos = QoSProfile(
+            history=QoSHistoryPolicy.KEEP_LAST,
+            depth=depth,
+            reliability=QoSReliabilityPolicy.BEST_EFFORT,
+        )
+        self._blocks = Inbox(owner, R30ABlock, "r30a/block", qos, raw=True)
+        self.period = self.samples.period
+        self.t_last = -float("inf")
+        self.newest_ns = 0
+        self.bad_blocks = 0
+
+    def take(self) -> list[tuple[float, float]]:
+        out: list[tuple[float, float]] = []
+        for msg in self.samples.take():
+            out.append((msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec, msg.roll_rate))
+        if out:
+            self.newest_ns = max(self.newest_ns, round(self.samples.t_last * 1e9))
+        for data in self._blocks.take():
+            try:
+                block = r30a_block.decode(data)
+            except r30a_block.BlockError:
+                self.bad_blocks += 1
+                continue
+            if len(block) == 0:
+                continue
+            stamps = block.stamps_ns()
+            self.newest_ns = max(self.newest_ns, int(stamps[-1]))
+            for t_ns, w in zip(stamps.tolist(), block.arrays["roll_rate"].tolist(), strict=True):
+                t = 1e-9 * t_ns
+                if t < self.t_last:
+                    self.t_last = -float("inf")  # the stamps went back (a reset): follow
+                if t - self.t_last < self.period * (1.0 - 1e-6):
+                    continue
+                self.t_last = t
+                out.append((t, w))
+        if len(out) > 1:
+            out.sort(key=lambda s: s[0])
+        return out
+
+    def destroy(self) -> None:
+        self.samples.destroy()
+        self._blocks.destroy()

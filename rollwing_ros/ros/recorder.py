@@ -7,7 +7,8 @@ transient local if they all are, so latched results are kept). log_time is the r
 publish_time the source timestamp; publication sequence numbers count what was published but not
 received ("lost", in metadata.yaml's custom_data; "n/a" on a topic with more than one publisher,
 since rclpy does not say which publisher a sequence number is from). SIGINT or SIGTERM finalises
-the bag.
+the bag. It reports its progress on the twin's R30A stream (/r30a, /r30a/block) on /flow/credit
+(rollwing_ros.ros.flow), so that the twin runs no faster than it records.
 
 Crash safe (rollwing_ros.bag.writer): a chunk is closed and pushed to the operating system at
 least every ``max_chunk_duration`` s (default 0.5 s), and metadata.yaml is rewritten atomically as
@@ -41,22 +42,32 @@ from rollwing_ros.bag.writer import BagWriter, now_ns
 from rollwing_ros.interfaces.definitions import DefinitionError
 from rollwing_ros.interfaces.qos import offered
 from rollwing_ros.interfaces.types import message_class
+from rollwing_ros.ros.flow import R30A_TOPICS, CreditSender
 from rollwing_ros.ros.inbox import take_all
 from rollwing_ros.ros.qos import matching_qos, offered_profiles
 from rollwing_ros.ros.security import check_security
 from rollwing_ros.ros.supervision import ParentWatch
 
-EXCLUDED = {"/parameter_events", "/rosout"}
+#: Not recorded unless asked for: ROS housekeeping, and flow-control credits (rollwing_ros.ros.flow).
+EXCLUDED = {"/parameter_events", "/rosout", "/flow/credit"}
 
 
 class Recorder:
     """Discovers topics, drains raw subscriptions, writes the bag."""
 
-    def __init__(self, node: Any, writer: BagWriter, topics: list[str] | None):
+    def __init__(
+        self,
+        node: Any,
+        writer: BagWriter,
+        topics: list[str] | None,
+        credit: CreditSender | None = None,
+    ):
         self.node = node
+        self.credit = credit
         self.writer = writer
         self.wanted = set(topics) if topics else None
-        self.subs: list[tuple[Any, Any, Any]] = []  # (subscription, msg class, topic info)
+        # (subscription, msg class, topic info, whether it is the twin's R30A stream: flow control)
+        self.subs: list[tuple[Any, Any, Any, bool]] = []
         self.skipped: set[str] = set()
         self.received = 0
 
@@ -87,13 +98,15 @@ class Recorder:
                 continue
             qos = matching_qos(offered(profiles), depth=5000)
             sub = self.node.create_subscription(cls, name, lambda _m: None, qos, raw=True)
-            self.subs.append((sub, cls, info))
+            self.subs.append((sub, cls, info, name in R30A_TOPICS))
             self.node.get_logger().info(f"recording {name} [{type_name}]")
 
     def drain(self) -> int:
         n = 0
-        for sub, cls, info in self.subs:
+        for sub, cls, info, r30a in self.subs:
             for data, meta in take_all(sub, cls, True):
+                if r30a and self.credit is not None:
+                    self.credit.took_bytes(info.name, data)
                 self.writer.write(info, data, now_ns(), int(meta.get("source_timestamp", 0)))
                 seq = int(meta.get("publication_sequence_number", 0))
                 gid = str(meta.get("publisher_gid", ""))
@@ -103,6 +116,8 @@ class Recorder:
                 info.last_seq[gid] = seq
                 n += 1
         self.received += n
+        if self.credit is not None:
+            self.credit.send()
         return n
 
     def status(self) -> DiagnosticArray:
@@ -171,6 +186,7 @@ def record(
     max_bag_size: int = 0,
     max_bag_duration: float = 0.0,
     fsync: bool = False,
+    flow_control: bool = True,
 ) -> int:
     """Record until SIGINT/SIGTERM (or ``duration`` s); the bag is finalised either way.
     Returns the exit code (see the module docstring)."""
@@ -201,7 +217,8 @@ def record(
         node.destroy_node()
         rclpy.try_shutdown()
         return 2
-    rec = Recorder(node, writer, topics)
+    credit = CreditSender(node) if flow_control else None
+    rec = Recorder(node, writer, topics, credit)
     pub_status = node.create_publisher(DiagnosticArray, "diagnostics", 10)
     t_end = time.monotonic() + duration if duration > 0 else float("inf")
     next_discover = next_status = 0.0
@@ -229,6 +246,8 @@ def record(
                 pub_status.publish(rec.status())
                 next_status = now + 0.5
         rec.drain()
+        if credit is not None:
+            credit.final()
     finally:
         for info in writer.topics.values():
             writer.custom[f"rollwing.received{info.name}"] = str(info.count)

@@ -466,13 +466,38 @@ NODE_PARAMS: tuple[NodeParam, ...] = (
     ),
     NodeParam(
         "max_reliable_rate",
-        15000.0,
-        "with reliable_sensors, at most this many R30A messages per second of wall time when "
-        "running as fast as possible, so that readers keep up (a reliable keep-last history "
-        "overwrites what a slow reader has not acknowledged)",
-        100.0,
+        0.0,
+        "optional cap: with reliable_sensors, at most this many R30A messages per second of wall "
+        "time when running as fast as possible; 0: no cap (credit-based flow control holds the "
+        "twin to its slowest lossless reader, rollwing_ros.ros.flow)",
+        0.0,
         1e7,
         unit="messages/s",
+    ),
+    NodeParam(
+        "r30a_stream",
+        "auto",
+        "how the R30A channel is published: samples (/r30a, a message per sample), blocks "
+        "(/r30a/block, rollwing_msgs/R30ABlock, a message per chunk of sim time) or auto "
+        "(samples at time_scale 1, blocks otherwise)",
+    ),
+    NodeParam(
+        "flow_window",
+        1.0,
+        "credit-based flow control: the most sim time of R30A samples published ahead of the "
+        "slowest reader that sends /flow/credit (at most 1000 messages)",
+        0.01,
+        10.0,
+        unit="s",
+    ),
+    NodeParam(
+        "flow_timeout",
+        5.0,
+        "wall time a reader's credit may stand still while the twin waits for it before it is "
+        "no longer waited for (a stalled or killed reader)",
+        0.1,
+        3600.0,
+        unit="s",
     ),
 )
 

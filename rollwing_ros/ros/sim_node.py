@@ -3,11 +3,14 @@
 Subscribes  /tunnel/command   rollwing_msgs/TunnelCommand   (reliable, a queue of 10,000)
             /surfaces/command rollwing_msgs/SurfaceCommand  (reliable, a queue of 10,000)
 Publishes   /r30a             rollwing_msgs/R30AChannel     (sensor data QoS, at the R30A rate)
+            /r30a/block       rollwing_msgs/R30ABlock       (the same samples a chunk at a time,
+                                                             instead of /r30a: r30a_stream)
             /tunnel/state     rollwing_msgs/TunnelState     (sensor data QoS, state_rate)
             /wing/state       rollwing_msgs/WingState       (sensor data QoS, state_rate; the truth)
             /diagnostics      diagnostic_msgs/DiagnosticArray
             /clock            rosgraph_msgs/Clock           (when own_clock is true)
             /safety/status    rollwing_msgs/SafetyStatus    (latched)
+            /flow/credit      rollwing_msgs/FlowCredit      (readers' progress: flow control)
 Services    /sim/reset        std_srvs/Trigger
             /sim/lock_spring  std_srvs/SetBool              (true: rigid, false: flexible)
             /tunnel/estop, /tunnel/reset, /tunnel/claim     (rollwing_ros.ros.safety_services)
@@ -16,6 +19,10 @@ A thin adapter: the rig (rollwing_ros.rig) does all the physics and its interloc
 (rollwing_ros.rig.safety) all the safety logic; the node converts messages and parameters, owns
 time and QoS, and rejects bad commands with a logged reason. Every command that reaches it is
 applied, or rejected and counted; a gap in a controller's sequence numbers is counted as dropped.
+Faster than real time it runs as fast as its slowest lossless reader takes the R30A stream
+(credit-based flow control, rollwing_ros.ros.flow) and, with ``r30a_stream:=auto``, publishes the
+stream as blocks (rollwing_ros.interfaces.r30a_block): per-sample /r30a stays the form at
+time_scale 1, as a live transducer channel is.
 An unknown parameter at start-up is an error that names the nearest valid one. Started by the
 experiment (rollwing_ros.ros.supervision), it runs the tunnel down and exits when the experiment
 dies. A second twin on a domain that has one refuses to run.
@@ -27,6 +34,7 @@ import difflib
 import math
 import sys
 import time
+from typing import Any
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -34,12 +42,20 @@ from rcl_interfaces.msg import SetParametersResult
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rollwing_msgs.msg import R30AChannel, SurfaceCommand, TunnelCommand, TunnelState, WingState
+from rollwing_msgs.msg import (
+    R30ABlock,
+    R30AChannel,
+    SurfaceCommand,
+    TunnelCommand,
+    TunnelState,
+    WingState,
+)
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import String
 from std_srvs.srv import SetBool, Trigger
 
 from rollwing_ros.aeroelastic.config import ConfigError, load_config
+from rollwing_ros.interfaces import r30a_block
 from rollwing_ros.interfaces.rig_description import RigDescription
 from rollwing_ros.interfaces.stamps import to_time
 from rollwing_ros.rig.rig import CommandRejected, Rig
@@ -48,6 +64,7 @@ from rollwing_ros.rig.twin_config import twin_from_dict
 from rollwing_ros.rig.warm import compile_kernels
 from rollwing_ros.ros import qos, rig_params
 from rollwing_ros.ros.cdr_batch import R30ACdr
+from rollwing_ros.ros.flow import CreditGate
 from rollwing_ros.ros.inbox import Inbox
 from rollwing_ros.ros.node_cli import NodeCli, Section
 from rollwing_ros.ros.node_params import declare
@@ -62,6 +79,8 @@ DUPLICATE_WAIT = 6.0
 
 
 NODE_NAME = "rollwing_sim"
+#: The forms of the R30A stream (parameter r30a_stream).
+R30A_STREAMS = ("auto", "samples", "blocks")
 
 
 def parameter_sections() -> list[Section]:
@@ -83,7 +102,8 @@ CLI = NodeCli(
     NODE_NAME,
     "rollwing_ros.sim_node",
     "The digital twin of the wind-tunnel rolling-wing model (node rollwing_sim): it runs the "
-    "rig (tunnel, wing, friction, the R30A channel and the interlock) and publishes /r30a, "
+    "rig (tunnel, wing, friction, the R30A channel and the interlock) and publishes /r30a (or "
+    "/r30a/block faster than real time), "
     "/tunnel/state, /wing/state, /safety/status, /diagnostics and, with own_clock, /clock; it "
     "takes /tunnel/command and /surfaces/command and serves /sim/reset, /sim/lock_spring and "
     "the tunnel's estop, reset and claim services. Every rig parameter defaults to the rig "
@@ -120,12 +140,27 @@ class SimNode(Node):
         self.checked_duplicates = False
         self._next_duplicate_check = 0.0
 
-        # Reliable sensor streams are paced to what a reader (the recorder) can take.
+        # An optional cap on the reliable sensor streams' wall rate (flow control does the pacing).
         self.sensor_budget = (
             float(node_values["max_reliable_rate"]) if node_values["reliable_sensors"] else 0.0
         )
         sensor_qos = qos.SENSOR_RELIABLE if node_values["reliable_sensors"] else qos.SENSOR
+        self.r30a_stream = str(node_values["r30a_stream"])
+        if self.r30a_stream not in R30A_STREAMS:
+            raise ValueError(
+                f"r30a_stream '{self.r30a_stream}': must be one of {', '.join(R30A_STREAMS)}"
+            )
         self.pub_r30a = self.create_publisher(R30AChannel, "r30a", sensor_qos)
+        self.pub_block = self.create_publisher(R30ABlock, "r30a/block", sensor_qos)
+        # what was published last: the newest sample's stamp (ns) and the message spacing (ns)
+        self.published_ns = 0
+        self.message_period_ns = round(self.rig.sensor.period * 1e9)
+        self.flow = CreditGate(
+            self,
+            float(node_values["flow_window"]),
+            float(node_values["flow_timeout"]),
+            self.get_logger().error,
+        )
         self.pub_tunnel = self.create_publisher(TunnelState, "tunnel/state", qos.SENSOR)
         self.pub_wing = self.create_publisher(WingState, "wing/state", sensor_qos)
         self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", 10)
@@ -152,6 +187,7 @@ class SimNode(Node):
         self.add_on_set_parameters_callback(self.on_parameters)
         self._next_state = 0.0
         self._r30a_cdr = R30ACdr("r30a")
+        self.held_by: str | None = None  # the reader the twin waits for (flow control)
         f = self.rig.friction
         self.get_logger().info(
             f"rig '{cfg.name}' ready: {twin.aero_model} model, {self.rig.steady.lattice.n_unknowns} "
@@ -290,20 +326,28 @@ class SimNode(Node):
     def publish_chunk(self, duration: float) -> None:
         """Advance the rig (through its interlock) and publish what happened meanwhile."""
         batch = self.interlock.advance(duration)
-        cdr = self._r30a_cdr
-        data = cdr.serialize(
-            self.origin + batch.stamp,
-            batch.output_voltage,
-            batch.excitation_voltage,
-            batch.adc_code,
-            batch.angle,
-            batch.roll_rate,
-            batch.status,
-        )
-        pub = self.pub_r30a.publish
-        size = cdr.size
-        for i in range(0, len(data), size):
-            pub(data[i : i + size])
+        n = len(batch)
+        if n:
+            stamp = self.origin + batch.stamp
+            if self.blocks():
+                self.publish_block(stamp, batch)
+            else:
+                cdr = self._r30a_cdr
+                data = cdr.serialize(
+                    stamp,
+                    batch.output_voltage,
+                    batch.excitation_voltage,
+                    batch.adc_code,
+                    batch.angle,
+                    batch.roll_rate,
+                    batch.status,
+                )
+                pub = self.pub_r30a.publish
+                size = cdr.size
+                for i in range(0, len(data), size):
+                    pub(data[i : i + size])
+                self.message_period_ns = round(self.rig.sensor.period * 1e9)
+            self.published_ns = round(float(stamp[-1]) * 1e9)
         self.published += len(batch)
         t = self.rig.time
         if self.pub_clock is not None:
@@ -312,6 +356,31 @@ class SimNode(Node):
             self._next_state = t + self.state_period
             self.publish_state()
         self.safety.after_step()
+
+    def blocks(self) -> bool:
+        """Whether the R30A stream goes out as blocks now (parameter r30a_stream)."""
+        if self.r30a_stream == "auto":
+            return self.time_scale != 1.0
+        return self.r30a_stream == "blocks"
+
+    def publish_block(self, stamp: Any, batch: Any) -> None:
+        """One /r30a/block of the chunk's samples (stamped with the first one's time)."""
+        period = self.rig.sensor.period
+        data = r30a_block.encode(
+            "r30a",
+            round(float(stamp[0]) * 1e9),
+            period,
+            {
+                "output_voltage": batch.output_voltage,
+                "excitation_voltage": batch.excitation_voltage,
+                "adc_code": batch.adc_code,
+                "angle": batch.angle,
+                "roll_rate": batch.roll_rate,
+                "status": batch.status,
+            },
+        )
+        self.pub_block.publish(data)
+        self.message_period_ns = round(len(batch) * period * 1e9)
 
     def publish_state(self, tunnel: bool = True, wing: bool = True) -> None:
         s = self.rig.state()
@@ -374,6 +443,10 @@ class SimNode(Node):
             "rejected_surfaces": str(self.rejected["surfaces"]),
             "rejected_parameters": str(self.rejected["parameters"]),
             "time_scale": f"{self.time_scale:g}",
+            "r30a_stream": "blocks" if self.blocks() else "samples",
+            "flow_readers": " ".join(sorted(self.flow.readers)),
+            "flow_waiting_for": self.held_by or "",
+            "flow_wait_s": f"{self.flow.waited:.3f}",
             "safety": STATE_NAMES[lock.state],
             "safety_reason": lock.reason,
             "tunnel_owner": lock.owner("tunnel"),
@@ -389,6 +462,14 @@ class SimNode(Node):
         arr = DiagnosticArray(status=[d])
         arr.header.stamp = to_time(self.origin + s.time)
         self.pub_diag.publish(arr)
+
+
+#: Sim seconds per chunk as fast as possible: each message costs the twin tens of microseconds
+#: of DDS per subscriber whatever its size, so a chunk is one R30A block, one /clock and at most
+#: one tunnel and wing state (docs/benchmarks/bench_twin.txt).
+FAST_CHUNK = 0.05
+#: Wall seconds between two looks at the credits while the twin waits for a reader.
+FLOW_POLL = 0.0002
 
 
 def _pace(wall0: float, done: float, rate: float) -> bool:
@@ -419,7 +500,17 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
             return
         scale = node.time_scale
         node.poll_commands()
-        node.publish_chunk(max(chunk, 0.02) if scale == 0.0 else chunk * min(max(scale, 1.0), 20.0))
+        node.flow.take()
+        node.held_by = node.flow.ahead_of(node.published_ns, node.message_period_ns)
+        if node.held_by is None:
+            node.publish_chunk(
+                max(chunk, FAST_CHUNK) if scale == 0.0 else chunk * min(max(scale, 1.0), 20.0)
+            )
+        else:
+            # a lossless reader is a window behind: wait for its credit (commands still count)
+            t_wait = time.monotonic()
+            time.sleep(FLOW_POLL)
+            node.flow.waited += time.monotonic() - t_wait
         now = time.monotonic()
         if now >= next_spin:
             # Serve one pending service or parameter request. Building the wait set
@@ -432,8 +523,8 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
             count0, wall_c = node.published, now
             node.publish_diagnostics(rate)
             next_diag = now + node.diag_period
-        # Pace sim time to time_scale; as fast as possible, pace reliable streams to
-        # max_reliable_rate (R30A messages per wall second) so that readers keep up.
+        # Pace sim time to time_scale; as fast as possible, an optional cap on the reliable
+        # streams (max_reliable_rate, R30A messages per wall second; 0: none).
         if scale > 0.0:
             behind = _pace(wall0, node.rig.time - sim0, scale)
         else:

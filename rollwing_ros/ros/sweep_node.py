@@ -21,8 +21,12 @@ bag.
 
 Its clock is the R30A stamps, so it runs unchanged in real time and in the twin's sim time. It
 judges from R30A samples spaced at least 1/judge_rate apart in stamp time (default 200 Hz), taken
-raw from the channel by a rollwing_ros.ros.inbox.StampSampler: at the twin's sim-time rates
-(over 10^4 samples per second of wall time) a callback per sample would take a core from the twin.
+raw from the channel, per-sample /r30a or /r30a/block, by a rollwing_ros.ros.inbox.R30ASampler: at
+the twin's sim-time rates (over 10^4 samples per second of wall time) a callback per sample would
+take a core from the twin. With ``flow_control`` (default) it sends its progress on /flow/credit
+(rollwing_ros.ros.flow), so the twin never runs more than its flow window ahead of what the sweep
+has judged: a sweep the operating system stalls stalls the twin's time too, rather than leaving
+the tunnel at the old setpoint for sim seconds.
 """
 
 from __future__ import annotations
@@ -33,8 +37,8 @@ from typing import Any
 
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
+from rclpy.serialization import deserialize_message
 from rollwing_msgs.msg import (
-    R30AChannel,
     SafetyStatus,
     SurfaceCommand,
     SweepPoint,
@@ -47,9 +51,10 @@ from rollwing_msgs.msg import (
 from rollwing_msgs.srv import ClaimControl
 from std_srvs.srv import SetBool
 
-from rollwing_ros.interfaces.stamps import header_seconds, to_time
+from rollwing_ros.interfaces.stamps import to_time
 from rollwing_ros.ros import qos
-from rollwing_ros.ros.inbox import StampSampler
+from rollwing_ros.ros.flow import CreditSender
+from rollwing_ros.ros.inbox import Inbox, R30ASampler
 from rollwing_ros.ros.node_cli import NodeCli
 from rollwing_ros.ros.node_params import NodeParam, declare
 from rollwing_ros.ros.recorded import recorder_matched
@@ -111,6 +116,12 @@ PARAMS: tuple[NodeParam, ...] = (
         "name in rollwing_ros/config",
     ),
     NodeParam(
+        "flow_control",
+        True,
+        "send /flow/credit: the twin runs at most its flow window ahead of what the sweep has "
+        "judged",
+    ),
+    NodeParam(
         "wait_for_recorder",
         "",
         "send nothing until this node (the recorder) subscribes to each of our topics, matched "
@@ -155,10 +166,13 @@ class SweepNode(Node):
         self.pub_surfaces = self.create_publisher(SurfaceCommand, "surfaces/command", qos.RELIABLE)
         self.pub_status = self.create_publisher(SweepStatus, "sweep/status", qos.RELIABLE)
         self.pub_result = self.create_publisher(SweepResult, "sweep/result", qos.LATCHED)
-        self.r30a = StampSampler(self, R30AChannel, "r30a", judge_rate)
+        self.r30a = R30ASampler(self, judge_rate)
+        self.credit = CreditSender(self) if v["flow_control"] else None
         self.create_timer(0.01, self.take_r30a, clock=Clock(clock_type=ClockType.STEADY_TIME))
-        self.create_subscription(TunnelState, "tunnel/state", self.on_tunnel, qos.SENSOR)
-        self.create_subscription(WingState, "wing/state", self.on_wing, qos.SENSOR)
+        # The states come at the twin's state rate in sim time (thousands a second of wall time
+        # faster than real time): taken raw with the R30A samples, only the newest decoded.
+        self.tunnel_in = Inbox(self, TunnelState, "tunnel/state", qos.SENSOR, raw=True)
+        self.wing_in = Inbox(self, WingState, "wing/state", qos.SENSOR, raw=True)
         self.create_subscription(SafetyStatus, "safety/status", self.on_safety, qos.LATCHED)
         self.applied = AppliedState()
         self.rejected_before: int | None = None  # the rig's rejection count when we first heard
@@ -234,15 +248,26 @@ class SweepNode(Node):
             raise SweepFailed(self.failed)
 
     def take_r30a(self) -> None:
-        for msg in self.r30a.take():
+        """The states and R30A samples that have arrived: the newest tunnel state, the first and
+        the last wing state (the applied settings change only at commands), every sample."""
+        tunnel = self.tunnel_in.take()
+        if tunnel:
+            self.on_tunnel(deserialize_message(tunnel[-1], TunnelState))
+        wing = self.wing_in.take()
+        for data in wing[:1] + wing[1:][-1:]:
+            self.on_wing(deserialize_message(data, WingState))
+        for t, roll_rate in self.r30a.take():
             if self.failed:
-                return
-            self.on_r30a(msg)
+                break
+            self.on_r30a(t, roll_rate)
+        if self.credit is not None:
+            self.credit.took(self.r30a.newest_ns)
+            self.credit.send()
 
-    def on_r30a(self, msg: R30AChannel) -> None:
+    def on_r30a(self, t: float, roll_rate: float) -> None:
         # (the graph queries of rig_ready cost tens of microseconds: only until the sweep starts)
         listening = self.sweep.started or self.rig_ready()
-        for action in self.sweep.sample(header_seconds(msg), msg.roll_rate, listening):
+        for action in self.sweep.sample(t, roll_rate, listening):
             self.carry_out(action)
 
     def rig_ready(self) -> bool:

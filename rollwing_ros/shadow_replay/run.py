@@ -60,7 +60,7 @@ PREROLL_CHUNK = 10.0
 #: The R30A channel digitises what the rig sampled once per this many s of sim time.
 SENSOR_FLUSH = 1.0
 #: Before a recorded interlock check (``checks`` of LockStep.run) the replay does not check for
-#: this many s (longer than the node's longest chunk, 0.02 s).
+#: this many s (longer than the node's longest chunk, 0.05 s).
 CHECK_HOLD = 0.1
 
 R30A_FIELDS = BULK_FIELDS["/r30a"]

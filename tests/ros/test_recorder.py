@@ -14,8 +14,8 @@ import numpy as np
 import pytest
 import yaml
 
+from rollwing_ros.bag.r30a import r30a_roll_rates
 from rollwing_ros.bag.reader import read_bag
-from rollwing_ros.interfaces.stamps import header_seconds
 from rollwing_ros.ros.experiment import recorder, twin
 from rollwing_ros.ros.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.launch import NodeProcess, NodeSpec
@@ -24,14 +24,19 @@ pytestmark = pytest.mark.ros
 REF = Path(__file__).resolve().parents[2] / "bags" / "reference" / "ref_r0_flexible"
 
 
-def test_nothing_lost_at_1khz_for_60_s_of_sim_time(tmp_path: Path) -> None:
+@pytest.mark.parametrize("stream", ["samples", "blocks"])
+def test_nothing_lost_at_1khz_for_60_s_of_sim_time(tmp_path: Path, stream: str) -> None:
+    """As fast as the twin goes, per-sample /r30a or /r30a/block: every sample is in the bag, in
+    order. No rate is tuned: the recorder's credit holds the twin to its pace
+    (rollwing_ros.ros.flow)."""
     from rollwing_msgs.msg import TunnelCommand
     from rosgraph_msgs.msg import Clock
 
     domain = fresh_domain_id()
     bag = tmp_path / "lossless"
     sim = NodeProcess(
-        twin({"safety.command_timeout": 0.0}),  # one command holds the tunnel for the whole run
+        # one command holds the tunnel for the whole run
+        twin({"safety.command_timeout": 0.0, "r30a_stream": stream}),
         domain_id=domain,
         log_path=str(tmp_path / "sim.log"),
     ).start()
@@ -43,7 +48,8 @@ def test_nothing_lost_at_1khz_for_60_s_of_sim_time(tmp_path: Path) -> None:
     try:
         with Graph(domain) as g:
             clock = g.collect(Clock, "/clock", 10)
-            assert g.spin_until(lambda: g.node.count_subscribers("/r30a") >= 1, 20.0), rec.log()
+            topic = "/r30a" if stream == "samples" else "/r30a/block"
+            assert g.spin_until(lambda: g.node.count_subscribers(topic) >= 1, 20.0), rec.log()
             g.spin_for(1.0)
             g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=15.0))
             assert (
@@ -58,9 +64,10 @@ def test_nothing_lost_at_1khz_for_60_s_of_sim_time(tmp_path: Path) -> None:
     finally:
         sim.stop()
         rec.stop()
-    data = read_bag(bag, ["/r30a", "/tunnel/command"])
+    data = read_bag(bag, ["/r30a", "/r30a/block", "/tunnel/command"])
     assert not data.problems
-    stamps = np.array([header_seconds(m) for _, m in data.topic("/r30a")])
+    stamps, _ = r30a_roll_rates(data)
+    assert len(data.topic(topic)) == len(data.topic("/r30a")) + len(data.topic("/r30a/block"))
     span = stamps[-1] - stamps[0]
     assert span > 60.0
     # Every sample between the first and the last recorded one is there, in order.
@@ -68,10 +75,10 @@ def test_nothing_lost_at_1khz_for_60_s_of_sim_time(tmp_path: Path) -> None:
     assert np.all(steps == 1), f"gaps: {np.unique(steps, return_counts=True)}"
     assert len(stamps) == round(span * 1000.0) + 1
     meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
-    assert meta["custom_data"]["rollwing.lost/r30a"] == "0"
+    assert meta["custom_data"][f"rollwing.lost{topic}"] == "0"
     names = {t["topic_metadata"]["name"] for t in meta["topics_with_message_count"]}
     assert {
-        "/r30a",
+        topic,
         "/tunnel/state",
         "/wing/state",
         "/clock",
@@ -104,7 +111,8 @@ def _recording(tmp_path: Path, name: str) -> Iterator[tuple[Graph, NodeProcess, 
         with Graph(domain) as g:
             diag = g.collect(DiagnosticArray, "/diagnostics", QoSProfile(depth=100))
             reported = _reported(diag)
-            assert g.spin_until(lambda: reported().get("/r30a", 0) > 0, 30.0), rec.log()
+            # (as fast as possible the R30A channel goes out as blocks)
+            assert g.spin_until(lambda: reported().get("/r30a/block", 0) > 0, 30.0), rec.log()
             g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=15.0))
             yield g, rec, bag, reported
     finally:
@@ -161,8 +169,8 @@ def test_sigkill_at_a_random_moment_loses_nothing_reported(tmp_path: Path, seed:
     with open(out / "recovered_0.mcap", "rb") as f:
         assert sum(1 for _ in make_reader(f).iter_messages()) == total
     print(
-        f"\nseed {seed}: reported {said.get('/r30a')} /r30a before the kill, recovered "
-        f"{got.get('/r30a')}; metadata.yaml {meta['message_count']} of {total} messages "
+        f"\nseed {seed}: reported {said.get('/r30a/block')} /r30a/block before the kill, recovered "
+        f"{got.get('/r30a/block')}; metadata.yaml {meta['message_count']} of {total} messages "
         f"(chunks of at most {max(killed.chunk_messages)})"
     )
 
@@ -181,8 +189,8 @@ def test_sigterm_finalises_the_bag_and_says_so(tmp_path: Path) -> None:
     assert sc.intact
     meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
     assert meta["message_count"] == len(sc.messages) > 1000
-    assert int(meta["custom_data"]["rollwing.received/r30a"]) == sum(
-        1 for m in sc.messages if sc.topic_of(m) == "/r30a"
+    assert int(meta["custom_data"]["rollwing.received/r30a/block"]) == sum(
+        1 for m in sc.messages if sc.topic_of(m) == "/r30a/block"
     )
     with open(bag / "terminated_0.mcap", "rb") as f:
         assert make_reader(f).get_summary() is not None

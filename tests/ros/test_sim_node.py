@@ -24,7 +24,8 @@ from rollwing_ros.ros.launch import NodeProcess, NodeSpec
 pytestmark = pytest.mark.ros
 
 FAST = {"tunnel.max_rate": 10.0, "tunnel.time_constant": 0.2}
-SIM_TIME = {"own_clock": True, "time_scale": 0.0}
+#: Sim time as fast as possible, the R30A per sample (tests/ros/test_flow.py has the blocks).
+SIM_TIME = {"own_clock": True, "time_scale": 0.0, "r30a_stream": "samples"}
 #: These tests hold a setpoint with one command: no command lease (tests/ros/test_safety.py has
 #: the watchdog).
 NO_WATCHDOG = {"safety.command_timeout": 0.0}
