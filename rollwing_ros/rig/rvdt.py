@@ -45,12 +45,16 @@ def characteristic(phi: NDArray[np.floating[Any]] | float) -> Any:
 
 
 def inverse_characteristic(value: NDArray[np.floating[Any]] | float) -> Any:
-    """The angle in [-pi/2, pi/2] with g = value (clipped to g's range +-7/6), Newton on s."""
+    """The angle in [-pi/2, pi/2] with g = value (clipped to g's range +-7/6).
+
+    s + s^3/6 = v is the depressed cubic s^3 + 6 s - 6 v = 0, whose one real root is Cardano's
+    s = cbrt(3 v + w) + cbrt(3 v - w), w = sqrt(9 v^2 + 8): exact, with no iteration (a
+    Newton iteration to the same root took as long as the aeroelastic step of a chunk).
+    """
     v = np.clip(value, -G_MAX, G_MAX)
-    s = np.clip(v, -1.0, 1.0)
-    for _ in range(8):
-        s = np.clip(s - (s + s**3 / 6.0 - v) / (1.0 + 0.5 * s * s), -1.0, 1.0)
-    return np.arcsin(s)
+    w = np.sqrt(9.0 * v * v + 8.0)
+    s = np.cbrt(3.0 * v + w) + np.cbrt(3.0 * v - w)
+    return np.arcsin(np.clip(s, -1.0, 1.0))
 
 
 def sigma_sin(model: R30AModel) -> float:
