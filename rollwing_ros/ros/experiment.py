@@ -164,6 +164,10 @@ def run(
     try:
         sim.start()
         rec.start()
+        if "gearing node" not in procs:
+            # the sweep comes up beside them (its imports take seconds): it sends nothing
+            # before the recorder has matched its topics and the rig takes commands
+            sweep.start()
         if "Foxglove bridge" in procs:
             procs["Foxglove bridge"].start()
             if not quiet:
@@ -175,7 +179,14 @@ def run(
 
             def recorder_ready() -> bool:
                 check()
-                return all(g.node.count_subscribers(t) >= 1 for t in ("/r30a", "/tunnel/state"))
+                # (the recorder itself: the sweep subscribes to these too)
+                return all(
+                    any(
+                        i.node_name == "rollwing_recorder"
+                        for i in g.node.get_subscriptions_info_by_topic(t)
+                    )
+                    for t in ("/r30a", "/r30a/block", "/tunnel/state")
+                )
 
             if not g.spin_until(recorder_ready, TWIN_START_TIMEOUT):
                 raise ExperimentFailed(
@@ -190,7 +201,7 @@ def run(
 
                 if not g.spin_until(gearing_ready, 30.0):
                     raise ExperimentFailed("the gearing node did not come up within 30 s")
-            sweep.start()
+                sweep.start()  # (after the gearing node: its first point is geared)
 
             def sweep_ready() -> bool:
                 check()
