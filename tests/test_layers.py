@@ -23,6 +23,7 @@ LAYERS = (
     "analysis",
     "calibration",
     "validation",
+    "matrix",
     "ros",
     "shadow_replay",
 )
