@@ -6,7 +6,9 @@ Two model forms:
   * full order (Eq. 16), state s = [h; Q_s g; D1.g; C1.g]: projections
     y = P_state s + P_te eta_te + P_le eta_le + P_alpha alpha' + P_p p_bar', convection by an index map;
   * dense LTI (the ROM of Eq. 17 in real form), x' = F x + F_u theta', moments = M_x x + M_u theta',
-    theta = (alpha, p_bar, eta_te, eta_le).
+    theta = (alpha, p_bar, eta_te, eta_le). The ROM's F is modal (:func:`modal_commit`): each
+    mode's real and imaginary parts turn by its eigenvalue, driven by the change of theta; the
+    step costs O(n) instead of the O(n^2) of a dense product (:func:`lti_commit`, kept general).
 """
 
 from __future__ import annotations
@@ -71,6 +73,38 @@ def lti_commit(x, f, f_u, theta, buf):  # type: ignore[no-untyped-def]
         buf[i] = acc
     for i in range(n):
         x[i] = buf[i]
+
+
+#: A modal part below this is zero (modal_commit).
+TINY = 1e-200
+
+
+@njit(cache=True, fastmath=True)
+def modal_commit(x, z, w, theta, buf):  # type: ignore[no-untyped-def]
+    """x' = F x + F_u theta' for the ROM's modal F (rollwing_ros.aeroelastic.rom), in O(n).
+
+    x = [Re gamma; Im gamma; theta] with r modes; ``z`` (r, 2) holds each mode's eigenvalue
+    (Re, Im), ``w`` (2 r + 4, 4) is F_u = [Re W; Im W; I]. Then gamma' = z gamma + W (theta' -
+    theta) (Eq. 17's first row) and the last four entries become theta'.
+
+    A mode decaying at a steady state would reach subnormal numbers, whose arithmetic is about a
+    hundred times slower: parts below TINY (far below any circulation the model resolves) are
+    set to zero.
+    """
+    r = z.shape[0]
+    for i in range(r):
+        acc_re = z[i, 0] * x[i] - z[i, 1] * x[r + i]
+        acc_im = z[i, 1] * x[i] + z[i, 0] * x[r + i]
+        for k in range(4):
+            d = theta[k] - x[2 * r + k]
+            acc_re += w[i, k] * d
+            acc_im += w[r + i, k] * d
+        buf[i] = acc_re if abs(acc_re) > TINY else 0.0
+        buf[r + i] = acc_im if abs(acc_im) > TINY else 0.0
+    for i in range(2 * r):
+        x[i] = buf[i]
+    for k in range(4):
+        x[2 * r + k] = theta[k]
 
 
 def as_float_arrays(*arrays: np.ndarray) -> tuple[np.ndarray, ...]:

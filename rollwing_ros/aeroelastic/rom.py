@@ -32,7 +32,7 @@ from numpy.typing import NDArray
 
 from rollwing_ros.aero import loads
 from rollwing_ros.aero.uvlm import VortexLattice
-from rollwing_ros.aeroelastic.kernels import as_float_arrays, lti_commit, lti_predict
+from rollwing_ros.aeroelastic.kernels import as_float_arrays, lti_predict, modal_commit
 from rollwing_ros.aeroelastic.stepping import AeroStepper
 
 FloatArray = NDArray[np.floating[Any]]
@@ -154,6 +154,8 @@ class ReducedOrderStepper(AeroStepper):
         c_new = np.hstack([(g2 @ x).real, -(g2 @ x).imag, g2 @ b.static])
         c_old = np.hstack([(g1 @ x).real, -(g1 @ x).imag, g1 @ b.static])
         self._f, self._f_u = as_float_arrays(f, f_u)
+        # what the modal step needs of F: each mode's eigenvalue (modal_commit)
+        (self._z,) = as_float_arrays(np.column_stack([z.real, z.imag]))
         self._m_x, self._m_u = as_float_arrays(c_new @ f + c_old, c_new @ f_u)
         mu = self._m_u
         self._affine = (float(mu[0, 0]), float(mu[0, 1]), float(mu[1, 0]), float(mu[1, 1]))
@@ -171,16 +173,16 @@ class ReducedOrderStepper(AeroStepper):
 
     def _advance(self, alpha: float, p_bar: float) -> None:
         self._theta[0], self._theta[1] = alpha, p_bar
-        lti_commit(self.x, self._f, self._f_u, self._theta, self._buf)
+        modal_commit(self.x, self._z, self._f_u, self._theta, self._buf)
 
     def rescale(self, factor: float) -> None:
         # Gamma = X gamma + S theta: scaling both parts scales the represented circulation.
         self.x *= factor
 
     def kernel_arrays(self) -> tuple[Any, ...]:
-        """(x, M_x, M_u, F, F_u, theta, buf): see rollwing_ros.aeroelastic.kernels.lti_predict and
-        lti_commit (shared, not copied)."""
-        return (self.x, self._m_x, self._m_u, self._f, self._f_u, self._theta, self._buf)
+        """(x, M_x, M_u, z, F_u, theta, buf): see rollwing_ros.aeroelastic.kernels.lti_predict and
+        modal_commit (shared, not copied)."""
+        return (self.x, self._m_x, self._m_u, self._z, self._f_u, self._theta, self._buf)
 
     @staticmethod
     def placeholder_kernel_arrays() -> tuple[Any, ...]:
@@ -190,7 +192,7 @@ class ReducedOrderStepper(AeroStepper):
             np.zeros(1),
             np.zeros((2, 1)),
             np.zeros((2, 4)),
-            np.zeros((1, 1)),
+            np.zeros((1, 2)),
             np.zeros((1, 4)),
             np.zeros(4),
             np.zeros(1),

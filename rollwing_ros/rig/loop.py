@@ -45,7 +45,7 @@ from __future__ import annotations
 
 from numba import njit
 
-from rollwing_ros.aeroelastic.kernels import fo_commit, fo_predict, lti_commit, lti_predict
+from rollwing_ros.aeroelastic.kernels import fo_commit, fo_predict, lti_predict, modal_commit
 from rollwing_ros.rig.tunnel import tunnel_advance
 
 # state slots
@@ -103,7 +103,7 @@ def run_until(st, par, kind, fo, lti, t_stop, next_sample, period, out_t, out_ph
     out_t, out_phi. Returns (number of samples, next sample instant).
     """
     s, p_state, p_te, p_le, p_alpha, p_p, src, last, first, y0, ubuf = fo
-    x, m_x, m_u, f_lti, f_u, theta, xbuf = lti
+    x, m_x, m_u, z_lti, f_u, theta, xbuf = lti
     n_out = 0
     while st[T] < t_stop - 1e-12:
         t_prev, phi_prev = st[T], st[PHI]
@@ -175,7 +175,7 @@ def run_until(st, par, kind, fo, lti, t_stop, next_sample, period, out_t, out_ph
                     theta[1] = p_new * to_bar
                     theta[2] = st[ETA_TE]
                     theta[3] = st[ETA_LE]
-                    lti_commit(x, f_lti, f_u, theta, xbuf)
+                    modal_commit(x, z_lti, f_u, theta, xbuf)
                 st[ALPHA_RATE] = (alpha_new - st[ALPHA]) / dt
                 st[ALPHA] = alpha_new
                 _advance_roll(st, p_new, stuck, f, dt)

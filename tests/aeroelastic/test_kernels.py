@@ -68,3 +68,24 @@ def test_as_float_arrays_makes_contiguous_float64_copies() -> None:
     a = np.arange(12, dtype=np.int32).reshape(3, 4).T
     (b,) = as_float_arrays(a)
     assert b.dtype == np.float64 and b.flags.c_contiguous and np.array_equal(a, b)
+
+
+def test_the_modal_step_is_the_dense_step_of_the_roms_own_f(rng) -> None:
+    """modal_commit with the ROM's eigenvalues and F_u gives x' = F x + F_u theta' of its dense F
+    (the same step in O(n)), for any state and input."""
+    from rollwing_ros.aeroelastic.config import load_config
+    from rollwing_ros.aeroelastic.kernels import modal_commit
+    from rollwing_ros.aeroelastic.rom import ReducedOrderStepper
+    from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
+
+    cfg = load_config("experimental_rig")
+    steady = SteadyAeroelastic(cfg.build_lattice(), cfg.elastic_axis)
+    rom = ReducedOrderStepper(steady.aero, cfg.elastic_axis, 32)
+    x_arr, _m_x, _m_u, z, f_u, _theta, buf = rom.kernel_arrays()
+    f = rom._f
+    for _ in range(20):
+        x = rng.standard_normal(x_arr.shape[0])
+        theta = rng.standard_normal(4)
+        dense = f @ x + f_u @ theta
+        modal_commit(x, z, f_u, theta, buf)
+        np.testing.assert_allclose(x, dense, rtol=1e-13, atol=1e-13 * np.max(np.abs(dense)))
