@@ -1,16 +1,19 @@
 """Benchmark of recording (prints figures; not a test).
 
-  * end to end over ROS 2: the twin as fast as it can, with reliable sensor streams paced to
-    max_reliable_rate (15,000 to 50,000 R30A messages per wall second, one run each), into the
-    recorder; messages/s recorded and how many were lost (gaps in the sample stamps). The largest
-    budget with none lost is the recorder's lossless throughput on this machine;
+  * end to end over ROS 2: the twin as fast as it can into the recorder, held to the recorder's
+    pace by its credit (rollwing_ros.ros.flow, no tuned rate), with the R30A channel per sample
+    (/r30a) and as blocks (/r30a/block); R30A samples and messages per second recorded, the sim
+    time per wall time, how long the twin waited for the recorder, and how many samples were lost
+    (gaps in the sample stamps: none, by design);
+  * optionally (--caps) the old way for comparison: per-sample /r30a paced to max_reliable_rate
+    without credit (the recorder's --no-flow-control), where a cap too high for the machine loses;
   * the writer alone, in the same run: the same R30A messages written by our BagWriter (raw CDR
     bytes) and through mcap_ros2's Writer (which serialises each message), as a ratio.
 
 Nodes are started with rollwing_ros.ros.launch (NodeProcess, the experiment's NodeSpecs), steered with
 rollwing_ros.ros.graph (Graph); timing with scripts/bench/timing.py.
 
-Usage: python scripts/bench/bench_recorder.py [--seconds S] [--budgets B ...] [--messages N]
+Usage: python scripts/bench/bench_recorder.py [--seconds S] [--caps B ...] [--messages N]
        [--repeats N]
 """
 
@@ -26,27 +29,44 @@ from rclpy.serialization import serialize_message
 from rollwing_msgs.msg import R30AChannel, TunnelCommand
 from timing import figure, measure
 
+from rollwing_ros.bag.r30a import r30a_roll_rates
 from rollwing_ros.bag.reader import read_bag
 from rollwing_ros.bag.writer import BagWriter
 from rollwing_ros.interfaces.definitions import full_definition
 from rollwing_ros.interfaces.qos import profile_dict
 from rollwing_ros.ros.experiment import recorder, twin
 from rollwing_ros.ros.graph import Graph, fresh_domain_id
-from rollwing_ros.ros.launch import NodeProcess
-
-BUDGETS = (15000.0, 25000.0, 35000.0, 50000.0)  # max_reliable_rate, R30A messages per wall second
+from rollwing_ros.ros.launch import NodeProcess, NodeSpec
 
 
-def end_to_end(seconds: float, tmp: Path, budget: float) -> None:
+def end_to_end(seconds: float, tmp: Path, stream: str, cap: float = 0.0) -> None:
+    """The twin (R30A ``stream``) into the recorder for ``seconds`` of wall time; with ``cap`` > 0,
+    per-sample R30A paced to max_reliable_rate and no credit from the recorder."""
     domain = fresh_domain_id()
-    bag = tmp / f"e2e_{budget:.0f}"
-    sim = NodeProcess(
-        twin({"max_reliable_rate": float(budget), "safety.command_timeout": 0.0}), domain_id=domain
-    ).start()
-    rec = NodeProcess(recorder(bag), domain_id=domain).start()
+    bag = tmp / f"e2e_{stream}_{cap:.0f}"
+    params = {"r30a_stream": stream, "safety.command_timeout": 0.0, "max_reliable_rate": cap}
+    sim = NodeProcess(twin(params), domain_id=domain).start()
+    spec = recorder(bag)
+    if cap > 0.0:
+        spec = NodeSpec(spec.module, arguments=(*spec.arguments, "--no-flow-control"))
+    rec = NodeProcess(spec, domain_id=domain).start()
+    diags: list = []
     try:
         with Graph(domain) as g:
-            g.spin_until(lambda: g.node.count_subscribers("/r30a") >= 1, 20.0)
+            from diagnostic_msgs.msg import DiagnosticArray
+
+            g.node.create_subscription(
+                DiagnosticArray,
+                "/diagnostics",
+                lambda m: diags.extend(
+                    {kv.key: kv.value for kv in st.values}
+                    for st in m.status
+                    if st.name.startswith("rollwing_sim")
+                ),
+                10,
+            )
+            topic = "/r30a" if stream == "samples" else "/r30a/block"
+            g.spin_until(lambda: g.node.count_subscribers(topic) >= 1, 20.0)
             g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=15.0))
             # As fast as it can, now that the recorder listens.
             refused = g.set_parameters("rollwing_sim", {"time_scale": 0.0})
@@ -57,17 +77,19 @@ def end_to_end(seconds: float, tmp: Path, budget: float) -> None:
     finally:
         sim.stop()
         rec.stop()
-    data = read_bag(bag, ["/r30a"])
-    st = np.array(
-        [m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for _, m in data.topic("/r30a")]
-    )
-    logt = np.array([t for t, _ in data.topic("/r30a")]) * 1e-9
+    data = read_bag(bag, ["/r30a", "/r30a/block"])
+    st, _ = r30a_roll_rates(data)
+    logs = [t for t, _ in data.topic(topic)]
     gaps = int(np.sum(np.round(np.diff(st) * 1e3).astype(int) - 1))
     total = sum(len(v) for v in read_bag(bag).messages.values())
-    wall = logt[-1] - logt[0]
+    wall = (logs[-1] - logs[0]) * 1e-9
+    waited = float(diags[-1].get("flow_wait_s", "nan")) if diags else float("nan")
+    how = f"paced to {cap:.0f}/s, no credit" if cap > 0.0 else "credit"
     figure(
-        f"end to end, budget {budget:.0f}/s: {len(st)} R30A samples ({total} messages on all topics) in {wall:.2f} s of wall time: "
-        f"{len(st) / wall:.0f} R30A/s, {total / wall:.0f} messages/s; lost (stamp gaps): {gaps}"
+        f"end to end, {stream}, {how}: {len(st)} R30A samples ({len(logs)} {topic} messages, "
+        f"{total} on all topics) in {wall:.2f} s of wall time: {len(st) / wall:.0f} samples/s = "
+        f"{(st[-1] - st[0]) / wall:.1f}x real time, {total / wall:.0f} messages/s; the twin waited "
+        f"{waited:.2f} s for the recorder; lost (stamp gaps): {gaps}"
     )
 
 
@@ -136,18 +158,21 @@ def main() -> None:
     )
     ap.add_argument("--seconds", type=float, default=8.0, help="wall seconds of each run")
     ap.add_argument(
-        "--budgets",
+        "--caps",
         type=float,
-        nargs="+",
-        default=list(BUDGETS),
-        help="max_reliable_rate of each end-to-end run, R30A messages per wall second",
+        nargs="*",
+        default=[],
+        help="also run per-sample R30A paced to these max_reliable_rate values without credit "
+        "(the old way), R30A messages per wall second",
     )
     ap.add_argument("--messages", type=int, default=100_000, help="messages for the writers")
     ap.add_argument("--repeats", type=int, default=3, help="timed runs of each writer")
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as d:
-        for budget in args.budgets:
-            end_to_end(args.seconds, Path(d), budget)
+        for stream in ("samples", "blocks"):
+            end_to_end(args.seconds, Path(d), stream)
+        for cap in args.caps:
+            end_to_end(args.seconds, Path(d), "samples", cap)
         writers(args.messages, Path(d), args.repeats)
 
 

@@ -5,11 +5,13 @@ Measures, with the sim node as a separate process in a private domain:
   * the R30A channel at 1 kHz in real time with the ROM at U = 15 m/s: achieved rate and the
     jitter of inter-arrival times at a subscriber (percentiles);
   * the largest sim-time speed-up (own clock, as fast as possible) with the ROM and with the full
-    model, at U = 15 and 25 m/s, with a subscriber on /r30a (target at least 20x);
+    model, at U = 15 and 25 m/s, with a subscriber on the R30A channel: as blocks (/r30a/block,
+    the default faster than real time) and per sample (/r30a) for the ROM (target at least 20x);
   * in sim time as fast as possible, how long (in sim time) a tunnel command takes to reach the
     rig: from the last /clock seen when it is sent to the first /tunnel/state with the new setpoint
     (an upper bound: /clock reaches the benchmark late too; /tunnel/state comes every 0.02 s);
-  * the rig alone (no ROS) in the same run, for the share of the physics.
+  * the rig alone (no ROS) in the same run, for the share of the physics: in 2 s chunks and in the
+    node's 50 ms chunks (the sensor emulation's cost is per chunk).
 
 Nodes are started with rollwing_ros.ros.launch (NodeSpec, NodeProcess), watched with
 rollwing_ros.ros.graph (Graph); timing with scripts/bench/timing.py.
@@ -26,7 +28,7 @@ from typing import Any
 
 import numpy as np
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rollwing_msgs.msg import R30AChannel, TunnelCommand, TunnelState
+from rollwing_msgs.msg import R30ABlock, R30AChannel, TunnelCommand, TunnelState
 from rosgraph_msgs.msg import Clock
 from timing import Stats, figure, measure
 
@@ -48,7 +50,7 @@ def sim_spec(parameters: Mapping[str, Any]) -> NodeSpec:
     return NodeSpec("rollwing_ros.sim_node", parameters={**parameters, **FAST_TUNNEL})
 
 
-def stamp_s(m: R30AChannel) -> float:
+def stamp_s(m: Any) -> float:
     return m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
 
 
@@ -68,8 +70,16 @@ def run_node(
                 arrivals.append(time.monotonic())
                 stamps.append(stamp_s(m))
 
+            def on_block(m: R30ABlock) -> None:
+                now = time.monotonic()
+                t0 = stamp_s(m)
+                for k in range(len(m.roll_rate)):
+                    arrivals.append(now)
+                    stamps.append(t0 + k * m.sample_period)
+
             qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT)
             g.node.create_subscription(R30AChannel, "/r30a", on_msg, qos)
+            g.node.create_subscription(R30ABlock, "/r30a/block", on_block, qos)
             g.spin_until(lambda: len(arrivals) > 0, 20.0)
             first = time.monotonic() - t0
             g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=speed))
@@ -138,17 +148,18 @@ def main() -> None:
     lag = (np.array(arr) - np.array(arr)[0]) - (np.array(st) - st[0])
     print(f"  stamp-to-arrival drift over the run: {1e3 * (lag[-1] - lag[0]):.2f} ms")
 
-    for model in ("rom", "full"):
+    for model, stream in (("rom", "blocks"), ("rom", "samples"), ("full", "blocks")):
         for u in (15.0, 25.0):
             speeds, shares = [], []
             for _ in range(args.repeats):
-                _, arr, st = run_node({"aero_model": model, **AS_FAST_AS_POSSIBLE}, u, args.seconds)
+                params = {"aero_model": model, "r30a_stream": stream, **AS_FAST_AS_POSSIBLE}
+                _, arr, st = run_node(params, u, args.seconds)
                 speeds.append((st[-1] - st[0]) / (arr[-1] - arr[0]))
                 shares.append(len(st) / (st[-1] - st[0]) / 1e3)
             speed_up = Stats(speeds).spread("x real time", ".1f", n=False, note="target >= 20x")
             figure(
-                f"sim time as fast as possible, {model}, U = {u} m/s: speed-up {speed_up}; "
-                f"{Stats(shares).median:.2f} of the samples received"
+                f"sim time as fast as possible, {model}, R30A {stream}, U = {u} m/s: speed-up "
+                f"{speed_up}; {Stats(shares).median:.2f} of the samples received"
             )
 
     delays = Stats(command_latency({"aero_model": "rom", **AS_FAST_AS_POSSIBLE}, args.commands))
@@ -165,12 +176,18 @@ def main() -> None:
         for u in (15.0, 25.0):
             rig.set_airspeed(u)
             rig.advance(3.0)
-            wall = measure(lambda rig=rig: rig.advance(2.0), 5)
-            speed_up = Stats([2.0 / t for t in wall.samples])
-            figure(
-                f"rig alone (no ROS), {model}, U = {u} m/s: "
-                + speed_up.spread("x real time", ".0f", n=False)
-            )
+            for chunk in (2.0, 0.05):
+
+                def two_seconds(rig: Rig = rig, chunk: float = chunk) -> None:
+                    for _ in range(round(2.0 / chunk)):
+                        rig.advance(chunk)
+
+                wall = measure(two_seconds, 5)
+                speed_up = Stats([2.0 / t for t in wall.samples])
+                figure(
+                    f"rig alone (no ROS), {model}, U = {u} m/s, {chunk:g} s chunks: "
+                    + speed_up.spread("x real time", ".0f", n=False)
+                )
 
 
 if __name__ == "__main__":

@@ -209,7 +209,7 @@ def test_blocks_faster_than_real_time_samples_in_real_time_one_unbroken_stream(
     tmp_path: Path,
 ) -> None:
     """r30a_stream auto: blocks as fast as possible, per-sample /r30a at time_scale 1, and the
-    sample stamps run on without a gap or a repeat across the switch."""
+    sample stamps run on without a gap or a repeat across the switch (to the nanosecond)."""
     from rollwing_msgs.msg import R30AChannel
 
     domain = fresh_domain_id()
@@ -228,7 +228,14 @@ def test_blocks_faster_than_real_time_samples_in_real_time_one_unbroken_stream(
     assert len(blocks) > 20 * 50 and len(per_sample) > 300
     assert per_sample[0] > blocks[-1]
     both = np.concatenate([blocks, per_sample])
-    assert np.all(np.diff(both) == PERIOD_NS), "one stream: no gap, no repeat at the switch"
+    steps = np.diff(both)
+    # (a sample's stamp is the rig's sample instant rounded to the ns; a block places its later
+    # samples from its first stamp and the period, which can differ from that rounding by 1 ns)
+    bad = np.flatnonzero(np.abs(steps - PERIOD_NS) > 1)
+    where = [(int(i) - len(blocks) + 1, int(steps[i])) for i in bad[:5]]
+    assert bad.size == 0, (
+        f"one stream: no gap, no repeat (at sample, step ns from the switch): {where}"
+    )
 
 
 def test_a_bad_r30a_stream_is_refused_at_start(tmp_path: Path) -> None:

@@ -4,7 +4,8 @@
 #
 # The twin publishes blocks on /r30a/block instead of per-sample /r30a when it runs faster than
 # real time (sim node parameter r30a_stream: auto, samples or blocks), so that the same data take
-# fewer messages. Sample k of a block was acquired at header.stamp + k * sample_period.
+# fewer messages. Sample k of a block was acquired at header.stamp + k * sample_period (to the
+# nanosecond: the stamps of per-sample /r30a are each sample's instant rounded to the ns).
 
 # Acquisition time of the first sample (DAQ clock) and frame of the transducer.
 std_msgs/Header header
