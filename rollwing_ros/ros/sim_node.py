@@ -466,8 +466,9 @@ class SimNode(Node):
 
 #: Sim seconds per chunk as fast as possible: each message costs the twin tens of microseconds
 #: of DDS per subscriber whatever its size, so a chunk is one R30A block, one /clock and at most
-#: one tunnel and wing state (docs/benchmarks/bench_twin.txt).
-FAST_CHUNK = 0.05
+#: one tunnel and wing state (docs/benchmarks/bench_main_job.txt: the main job records in 46 s
+#: with 50 ms chunks, 33 s with 100 ms).
+FAST_CHUNK = 0.1
 #: Wall seconds between two looks at the credits while the twin waits for a reader.
 FLOW_POLL = 0.0002
 

@@ -60,8 +60,8 @@ PREROLL_CHUNK = 10.0
 #: The R30A channel digitises what the rig sampled once per this many s of sim time.
 SENSOR_FLUSH = 1.0
 #: Before a recorded interlock check (``checks`` of LockStep.run) the replay does not check for
-#: this many s (longer than the node's longest chunk, 0.05 s).
-CHECK_HOLD = 0.1
+#: this many s (longer than the node's longest chunk, 0.1 s).
+CHECK_HOLD = 0.2
 
 R30A_FIELDS = BULK_FIELDS["/r30a"]
 TUNNEL_FIELDS = BULK_FIELDS["/tunnel/state"]

@@ -11,7 +11,7 @@ Measures, with the sim node as a separate process in a private domain:
     rig: from the last /clock seen when it is sent to the first /tunnel/state with the new setpoint
     (an upper bound: /clock reaches the benchmark late too; /tunnel/state comes every 0.02 s);
   * the rig alone (no ROS) in the same run, for the share of the physics: in 2 s chunks and in the
-    node's 50 ms chunks (the sensor emulation's cost is per chunk).
+    node's 100 ms chunks (the sensor emulation's cost is per chunk).
 
 Nodes are started with rollwing_ros.ros.launch (NodeSpec, NodeProcess), watched with
 rollwing_ros.ros.graph (Graph); timing with scripts/bench/timing.py.
@@ -176,7 +176,7 @@ def main() -> None:
         for u in (15.0, 25.0):
             rig.set_airspeed(u)
             rig.advance(3.0)
-            for chunk in (2.0, 0.05):
+            for chunk in (2.0, 0.1):
 
                 def two_seconds(rig: Rig = rig, chunk: float = chunk) -> None:
                     for _ in range(round(2.0 / chunk)):

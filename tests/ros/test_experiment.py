@@ -105,13 +105,19 @@ def test_a_recorder_stopped_from_outside_fails_the_run_by_its_cause(tmp_path: Pa
     import signal
     import subprocess
     import sys
-    import time
 
+    from rclpy.qos import QoSProfile
+    from rollwing_msgs.msg import SweepStatus
+
+    from rollwing_ros.ros.graph import Graph, fresh_domain_id
     from rollwing_ros.ros.launch import ros_env
     from rollwing_ros.ros.supervision import supervised_processes
 
     prof = tmp_path / "half.yaml"
-    prof.write_text(QUICK)
+    # each point held 20 s of sim time: after the second point the run has at least 80 s of
+    # sim time to go, whatever the machine's speed
+    prof.write_text(QUICK.replace("dwell: 1.0, max_wait: 20.0", "dwell: 20.0, max_wait: 40.0"))
+    domain = fresh_domain_id()
     exp = subprocess.Popen(
         [
             sys.executable,
@@ -119,20 +125,18 @@ def test_a_recorder_stopped_from_outside_fails_the_run_by_its_cause(tmp_path: Pa
             "rollwing_ros.experiment",
             *("--profile", str(prof), "--bags", str(tmp_path), "--name", "half", "--quiet"),
         ],
-        env=ros_env(),
+        env={**ros_env(), "ROLLWING_DOMAIN_ID": str(domain)},
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
     )
-    logs = tmp_path / ".half_logs"
     try:
-        deadline = time.monotonic() + 120.0
-        while time.monotonic() < deadline:  # until the sweep commands the tunnel
-            sim_log = (logs / "sim.log").read_text() if (logs / "sim.log").exists() else ""
-            if "claims the tunnel" in sim_log:
-                break
-            time.sleep(0.2)
-        time.sleep(2.0)
+        with Graph(domain) as g:  # mid-run in the twin's time: the sweep on its second point
+            status = g.collect(SweepStatus, "/sweep/status", QoSProfile(depth=50))
+            mid_run = g.spin_until(
+                lambda: exp.poll() is not None or any(m.point_index >= 2 for m in status), 120.0
+            )
+            assert mid_run and exp.poll() is None, exp.communicate(timeout=10)
         recorders = [
             pid
             for pid in supervised_processes(exp.pid)

@@ -21,10 +21,13 @@ from rollwing_ros.ros.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.inbox import take_all
 from rollwing_ros.ros.launch import NodeProcess, NodeSpec
 from rollwing_ros.ros.qos import SENSOR_RELIABLE
+from rollwing_ros.ros.sim_node import FAST_CHUNK
 
 pytestmark = pytest.mark.ros
 
 PERIOD_NS = 1_000_000  # the R30A at 1 kHz
+#: Sim seconds per wall second of a reader that takes one block (one chunk) per 20 ms.
+HELD = FAST_CHUNK / 0.02
 TWIN = {
     "own_clock": True,
     "time_scale": 0.0,
@@ -132,10 +135,10 @@ def test_a_slow_lossless_reader_holds_the_twin_to_its_window_and_loses_nothing(
     )
     assert reader.seq_gaps == 0
     assert len(stamps) > 500 and np.all(steps == PERIOD_NS), "every sample exactly once, in order"
-    # one block per 20 ms wall at 50 samples: the reader holds the twin near 2.5 s of sim per s
-    assert backlog / 1e9 < 4.6 * 2.5 * 1.5 + window + 1.0
-    # the window, plus the chunk in hand when the credit came (50 ms as fast as possible)
-    assert window * 1e9 * 0.5 < ahead <= (window + 0.05) * 1e9 + PERIOD_NS
+    # one block (a chunk) per 20 ms wall: the reader holds the twin near HELD s of sim per s
+    assert backlog / 1e9 < 4.6 * HELD * 1.5 + window + 1.0
+    # the window, plus the chunk in hand when the credit came (100 ms as fast as possible)
+    assert window * 1e9 * 0.5 < ahead <= (window + 0.1) * 1e9 + PERIOD_NS
     waiting = [d for d in diags if d.get("flow_waiting_for") == "test_reader"]
     assert waiting, "the twin's diagnostics name the reader it waits for"
     assert float(diags[-1]["flow_wait_s"]) > 1.0
@@ -164,7 +167,7 @@ def test_without_a_credit_the_twin_is_not_held(tmp_path: Path) -> None:
         f"\nunheld twin: {sim_time:.1f} s of sim time; the reader took {len(reader.stamps)} blocks"
     )
     assert diags[-1]["flow_readers"] == ""
-    assert sim_time > 3.0 * 2.5 * 3
+    assert sim_time > 3.0 * HELD * 2
     assert np.any(np.diff(reader.all_stamps()) > PERIOD_NS), "the reader fell behind and lost"
 
 
