@@ -81,7 +81,7 @@ def test_the_same_campaign_as_tasks_on_a_dask_cluster_of_two_workers(tmp_path: P
 
 def test_bad_input_exits_2_with_a_reason(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
     assert campaign.main(["--matrix", str(tmp_path / "none.yaml")]) == 2
-    assert "cannot read the matrix" in capsys.readouterr().err
+    assert "none.yaml: cannot read" in capsys.readouterr().err
     assert campaign.main(["--workers", "0"]) == 2
     assert "--workers 0: between 1 and 64" in capsys.readouterr().err
     f = matrix(tmp_path)

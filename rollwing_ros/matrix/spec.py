@@ -26,8 +26,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
-
+from rollwing_ros.config.yamlfile import read_mapping
 from rollwing_ros.sweep.profile import PROFILE_DIR, ProfileError, load_profile
 
 #: The paper's tunnel tests in the order of its figures (Figs. 10-15).
@@ -96,13 +95,8 @@ def load_matrix(source: str | Path) -> Matrix:
     if str(source) == "paper":
         return paper_matrix()
     path = Path(source)
-    try:
-        raw = yaml.safe_load(path.read_text())
-    except OSError as err:
-        raise MatrixError(f"{path}: cannot read the matrix: {err.strerror or err}") from err
-    except yaml.YAMLError as err:
-        raise MatrixError(f"{path}: not YAML: {err}") from err
-    if not isinstance(raw, dict) or not isinstance(raw.get("runs"), list) or not raw["runs"]:
+    raw = read_mapping(path, MatrixError)
+    if not isinstance(raw.get("runs"), list) or not raw["runs"]:
         raise MatrixError(f"{path}: a matrix is a mapping with a non-empty list 'runs'")
     unknown = set(raw) - {"name", "runs"}
     if unknown:

@@ -103,9 +103,8 @@ class R30ACdr:
         """The messages back to back, ``self.size`` bytes each; stamps in seconds (>= 0)."""
         sec = np.floor(stamps)
         nsec = np.minimum(np.rint((stamps - sec) * 1e9), 999_999_999)
-        return self._fill(
-            sec.astype(np.int64),
-            nsec.astype(np.int64),
+        return self.serialize_ns(
+            sec.astype(np.int64) * 1_000_000_000 + nsec.astype(np.int64),
             output_voltage,
             excitation_voltage,
             adc_code,

@@ -56,7 +56,7 @@ def test_a_matrix_file_with_profiles_sim_parameters_and_gearing(tmp_path: Path) 
     ("text", "message"),
     [
         ("runs: []\n", "non-empty list 'runs'"),
-        ("- a\n", "non-empty list 'runs'"),
+        ("- a\n", "expected a mapping at the top level"),
         ("runs: [{profile: r0_flexible}]\nextra: 1\n", "unknown key(s) extra"),
         ("runs: [{profle: r0_flexible}]\n", "unknown key 'profle'; did you mean 'profile'?"),
         ("runs: [{name: x}]\n", "run 1: no 'profile'"),
@@ -69,7 +69,7 @@ def test_a_matrix_file_with_profiles_sim_parameters_and_gearing(tmp_path: Path) 
         ("runs: [{profile: r0_flexible, sim: {a: [1]}}]\n", "sim parameter a: a number"),
         ("runs: [{profile: r0_flexible, params_file: nope.yaml}]\n", "no such file"),
         ("runs: [{profile: r0_flexible, gearing: {mode: fast}}]\n", "'gearing' needs a mode"),
-        ("runs: [: bad\n", "not YAML"),
+        ("runs: [: bad\n", "not valid YAML"),
     ],
 )
 def test_a_matrix_that_cannot_run_is_refused_by_name(
