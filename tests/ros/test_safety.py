@@ -270,10 +270,18 @@ def test_parameters_tell_the_truth(tmp_path: Path) -> None:
 
 
 def test_a_killed_experiment_leaves_no_process_and_the_tunnel_at_rest(tmp_path: Path) -> None:
+    from rollwing_msgs.msg import SweepStatus
+
     from rollwing_ros.bag.reader import read_bag
 
     prof = tmp_path / "long.yaml"
-    prof.write_text("name: long\nup: [8, 12, 16, 20, 24]\ndown: [20, 10]\n")
+    # each point held 20 s of sim time: killed on its second point (12 m/s), the run has at least
+    # 80 s of sim time to go, whatever the machine's speed
+    prof.write_text(
+        "name: long\nup: [8, 12, 16, 20, 24]\ndown: [20, 10]\nsettle: {tolerance: 0.02, "
+        "window: 1.0, dwell: 20.0, max_wait: 40.0, speed_tolerance: 0.05}\n"
+    )
+    domain = fresh_domain_id()
     exp = subprocess.Popen(
         [
             sys.executable,
@@ -287,21 +295,19 @@ def test_a_killed_experiment_leaves_no_process_and_the_tunnel_at_rest(tmp_path: 
             "killed",
             "--quiet",
         ],
-        env=ros_env(),
+        env={**ros_env(), "ROLLWING_DOMAIN_ID": str(domain)},
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )
     bag = tmp_path / "killed"
     logs = tmp_path / ".killed_logs"
     try:
-        deadline = time.monotonic() + 120.0
-        while time.monotonic() < deadline:  # until the tunnel runs above 10 m/s
-            log = (logs / "sweep.log").read_text() if (logs / "sweep.log").exists() else ""
-            sim_log = (logs / "sim.log").read_text() if (logs / "sim.log").exists() else ""
-            if "claims the tunnel" in sim_log and len(list(bag.glob("*.mcap"))) and log:
-                time.sleep(3.0)
-                break
-            time.sleep(0.2)
+        with Graph(domain) as g:  # until the sweep is on its second point (12 m/s), twin's time
+            status = g.collect(SweepStatus, "/sweep/status", QoSProfile(depth=50))
+            mid_run = g.spin_until(
+                lambda: exp.poll() is not None or any(m.point_index >= 2 for m in status), 120.0
+            )
+            assert mid_run and exp.poll() is None, f"exit {exp.poll()}"
         children = supervised_processes(exp.pid)
         assert len(children) >= 3, children
         exp.send_signal(signal.SIGKILL)
