@@ -384,7 +384,11 @@ settle: {tolerance: 0.02, window: 1.0, dwell: 1.0, max_wait: 20.0, speed_toleran
 def test_experiment_live_serves_the_run_while_it_happens(tmp_path: Path) -> None:
     """``experiment --live PORT``: a viewer connects during the run, sees the twin's R30A samples
     and the sweep's status, and the run still ends complete."""
-    (tmp_path / "quick.yaml").write_text(QUICK)
+    # each point held 60 s of sim time, so that the run lasts while the viewer connects however
+    # fast the twin runs (as fast as possible it sends /r30a/block, in real time /r30a)
+    (tmp_path / "quick.yaml").write_text(
+        QUICK.replace("dwell: 1.0, max_wait: 20.0", "dwell: 60.0, max_wait: 80.0")
+    )
     port = free_port()
     cmd = [
         sys.executable,
@@ -414,10 +418,12 @@ def test_experiment_live_serves_the_run_while_it_happens(tmp_path: Path) -> None
             viewer = Viewer(ws)
             viewer.subscribe(1, "/r30a")
             viewer.subscribe(2, "/sweep/status")
+            viewer.subscribe(3, "/r30a/block")
 
             def both_arrived() -> bool:
                 viewer.pump(0.1)
-                return len(viewer.payloads(1)) >= 10 and len(viewer.payloads(2)) >= 1
+                r30a = len(viewer.payloads(1)) >= 10 or len(viewer.payloads(3)) >= 1
+                return r30a and len(viewer.payloads(2)) >= 1
 
             wait_for(both_arrived, 120.0, "R30A samples and sweep status from the live run")
         store = typestore_for(
