@@ -7,7 +7,10 @@ the sliding friction; the rolling solution is used whatever the stick rule says 
 residual is smooth in the parameters); and every measured start and stop against the model's
 event of the same kind nearest on the same path (the stick rule along the path). A measured event
 the model does not have at all counts MISSING standard deviations. A sliding friction above the
-breakaway friction is penalised.
+breakaway friction is penalised. The points of a sign group (measurements: after a stop close
+to the R30A's peak, where the sign is not measured) are compared with the sign, common to the
+group, that fits them best: each group's measured rates and directions are taken as they are and
+mirrored, and the smaller sum of squares kept (Objective.signs says which).
 
 Separability. Before the fit, a parameter on which no residual depends is held at its starting
 value (for instance the leading-edge effectiveness when no point has a leading-edge rotation).
@@ -96,6 +99,7 @@ class Objective:
                     np.array([float(p.direction) for p in pts]),
                     np.array([p.roll_rate for p in pts]),
                     np.array([p.sigma for p in pts]),
+                    np.array([p.sign_group for p in pts], int),
                 )
             )
 
@@ -108,12 +112,32 @@ class Objective:
             + 1
         )
 
+    def _rate_residuals(
+        self, theta: dict[str, float], arrays: tuple[Any, ...]
+    ) -> tuple[FloatArray, dict[int, int]]:
+        """One run's rolling points' model-minus-measured roll rates, rad/s (not finite where the
+        model diverges), and the sign taken for each sign group (+1: as measured, -1: mirrored)."""
+        u, te, le, lk, d, p, s, g = arrays
+        diff = self.model.rolling_rate(theta, u, te, le, lk, d) - p
+        signs = {}
+        for k in np.unique(g[g > 0]).tolist():
+            sel = g == k
+            mirrored = self.model.rolling_rate(theta, u[sel], te[sel], le[sel], lk[sel], -d[sel])
+            mirrored = mirrored + p[sel]
+            signs[k] = -1 if _sumsq(mirrored / s[sel]) < _sumsq(diff[sel] / s[sel]) else 1
+            if signs[k] < 0:
+                diff[sel] = mirrored
+        return diff, signs
+
+    def signs(self, theta: dict[str, float]) -> list[dict[int, int]]:
+        """Per run, the sign each sign group is given at ``theta`` (+1 as measured)."""
+        return [self._rate_residuals(theta, a)[1] if a[0].size else {} for a in self._rolling]
+
     def __call__(self, theta: dict[str, float]) -> FloatArray:
         out: list[float] = []
-        for run, (u, te, le, lk, d, p, s) in zip(self.runs, self._rolling, strict=True):
-            if u.size:
-                pm = self.model.rolling_rate(theta, u, te, le, lk, d)
-                r = (pm - p) / s
+        for run, arrays in zip(self.runs, self._rolling, strict=True):
+            if arrays[0].size:
+                r = self._rate_residuals(theta, arrays)[0] / arrays[6]
                 out.extend(np.where(np.isfinite(r), r, DIVERGED).tolist())
             if run.events:
                 _, events = self.model.scan(theta, run.path)
@@ -128,11 +152,17 @@ class Objective:
     def rate_rms(self, theta: dict[str, float]) -> float:
         """RMS of the rolling points' roll-rate residuals, rad/s (NaN: no rolling point)."""
         res = []
-        for u, te, le, lk, d, p, _ in self._rolling:
-            if u.size:
-                res.extend((self.model.rolling_rate(theta, u, te, le, lk, d) - p).tolist())
+        for arrays in self._rolling:
+            if arrays[0].size:
+                res.extend(self._rate_residuals(theta, arrays)[0].tolist())
         a = np.asarray(res)
         return float(np.sqrt(np.mean(a**2))) if a.size and np.all(np.isfinite(a)) else math.nan
+
+
+def _sumsq(r: FloatArray) -> float:
+    """Sum of squares, a diverged residual counting DIVERGED."""
+    r = np.where(np.isfinite(r), r, DIVERGED)
+    return float(r @ r)
 
 
 class _Scaled:

@@ -10,6 +10,10 @@ between them); the event is known to lie between the two speeds. Events are take
 stretch of points at the same surfaces and spring (a gearing run changes the surfaces with the
 speed: its roll rates are fitted, its events are not).
 
+The sign of a roll rate is measured only up to a stop close to the R30A's peak
+(rollwing_ros.calibration.direction): each such stop starts a new sign group, whose points have
+their magnitudes measured and one common sign left to the fit (rollwing_ros.calibration.fit).
+
 Weights (stated assumptions): a steady point's roll rate is good to 1 % (half the sweeps'
 settling tolerance) or 0.02 rad/s, whichever is larger; an event known to lie in [a, b] is taken
 at the middle with the standard deviation of a uniform distribution, (b - a)/sqrt(12), at least
@@ -25,14 +29,16 @@ from pathlib import Path as FilePath
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from rollwing_ros.analysis.steady_points import plateau_points
 from rollwing_ros.bag.columns import read_recording
 from rollwing_ros.bag.reader import BagError
+from rollwing_ros.calibration import direction as sign_rule
 from rollwing_ros.calibration.stick_model import START, STOP, Path
 from rollwing_ros.interfaces import rig_description
 from rollwing_ros.interfaces.rig_description import DescriptionError, RigDescription
-from rollwing_ros.sweep.summary import RISING
+from rollwing_ros.sweep.summary import RISING, SteadyPoint
 
 RATE_REL, RATE_ABS = 0.01, 0.02
 EVENT_MIN_SIGMA = 0.05
@@ -56,6 +62,9 @@ class MeasuredPoint:
     locked: bool
     branch: int
     index: int
+    #: 0: the sign is measured; k > 0: after the k-th stop close to the R30A's peak, the sign
+    #: common to the group is not (rollwing_ros.calibration.direction).
+    sign_group: int = 0
 
 
 @dataclass(frozen=True)
@@ -94,6 +103,8 @@ class Run:
     excluded: list[str] = field(default_factory=list)
     #: The rig description the bag holds (None: none recorded, or not a bag).
     description: RigDescription | None = None
+    #: Each sign group's cause, by group number (rollwing_ros.calibration.direction).
+    sign_groups: dict[int, str] = field(default_factory=dict)
 
 
 def read_run(path: str | FilePath, window: float = 1.0, stuck_threshold: float = 0.05) -> Run:
@@ -140,6 +151,9 @@ def read_run(path: str | FilePath, window: float = 1.0, stuck_threshold: float =
         i = max(int(np.searchsorted(t_w, p.stamp, side="right")) - 1, 0)
         locked.append(bool(wing["spring_locked"][i]))
     direction = [0 if p.stuck else (1 if p.roll_rate > 0.0 else -1) for p in pts]
+    description = _description(rec.topic(rig_description.TOPIC), path)
+    half = sign_rule.unknown_half_width(sign_rule.r30a_model(description, r30a.stamp_ns))
+    groups, causes = sign_groups(pts, direction, r30a.stamp_ns * 1e-9, r30a["angle"], half, window)
     path_, index = Path.through(
         [p.airspeed for p in pts], [a for a, _ in surf], [b for _, b in surf], locked
     )
@@ -154,15 +168,46 @@ def read_run(path: str | FilePath, window: float = 1.0, stuck_threshold: float =
             lk,
             p.branch,
             i,
+            g,
         )
-        for p, (a, b), lk, d, i in zip(pts, surf, locked, direction, index, strict=True)
+        for p, (a, b), lk, d, i, g in zip(pts, surf, locked, direction, index, groups, strict=True)
     ]
-    run = Run(
-        str(path), path_, points, description=_description(rec.topic(rig_description.TOPIC), path)
-    )
+    run = Run(str(path), path_, points, description=description, sign_groups=causes)
     run.events = _events(points)
     leave_out_conflicts(run)
     return run
+
+
+def sign_groups(
+    pts: list[SteadyPoint],
+    direction: list[int],
+    t_r: NDArray[np.floating[Any]],
+    angle: NDArray[np.floating[Any]],
+    half: float,
+    window: float,
+) -> tuple[list[int], dict[int, str]]:
+    """Each point's sign group, and what started each group that has rolling points: a stuck
+    point whose R30A angle (rad, the median over its window; samples at ``t_r`` s) lies within
+    ``half`` (rollwing_ros.calibration.direction.unknown_half_width) of a peak."""
+    groups, causes, group, pending = [], {}, 0, ""
+    for p, d in zip(pts, direction, strict=True):
+        if d != 0 and pending:
+            causes[group] = pending
+            pending = ""
+        groups.append(group)
+        if d == 0:
+            sel = (t_r > p.stamp - window) & (t_r <= p.stamp)
+            off = sign_rule.peak_distance(float(np.median(angle[sel])))
+            if off < half and not pending:  # (the stuck points of one rest start one group)
+                group, pending = (
+                    group + 1,
+                    f"the R30A came to rest {math.degrees(off):.2f} deg from the peak of its "
+                    f"characteristic at the point at {p.airspeed:.2f} m/s (within "
+                    f"{math.degrees(half):.2f} deg, where one channel cannot tell on which side "
+                    "the wing stopped): the sign of the roll rates after it is fitted, "
+                    "their magnitudes are measured",
+                )
+    return groups, causes
 
 
 def _description(msgs: list[tuple[int, Any]], path: str | FilePath) -> RigDescription | None:

@@ -71,8 +71,29 @@ def point_table(
                     "airspeed": round(p.airspeed, 4),
                     "branch": branch_name(p.branch),
                     "measured": round(p.roll_rate, 4),
+                    "sign_group": p.sign_group,
                     "before": _num(round(float(p_b[p.index]), 4)),
                     "after": _num(round(float(p_a[p.index]), 4)),
+                }
+            )
+    return rows
+
+
+def sign_groups(
+    objective: Objective, runs: list[Run], theta: dict[str, float]
+) -> list[dict[str, Any]]:
+    """Each sign group (points after a stop close to the R30A's peak) with its cause and the
+    sign the fit gave it."""
+    rows = []
+    for run, signs in zip(runs, objective.signs(theta), strict=True):
+        for k, cause in sorted(run.sign_groups.items()):
+            rows.append(
+                {
+                    "run": run.name,
+                    "group": k,
+                    "points": sum(1 for p in run.points if p.sign_group == k and p.direction),
+                    "cause": cause,
+                    "sign": "mirrored" if signs.get(k, 1) < 0 else "as measured",
                 }
             )
     return rows
@@ -121,6 +142,7 @@ def summary(
         },
         "correlation": {"parameters": names, "matrix": res.correlation},
         "excluded": [why for run in runs for why in run.excluded],
+        "sign_groups": sign_groups(objective, runs, res.values),
         "fit": {
             "chi2_reduced": _num(res.chi2_reduced),
             "degrees_of_freedom": res.dof,
@@ -176,6 +198,12 @@ def markdown(s: dict[str, Any]) -> str:
             lines.append(f"| {n} | " + " | ".join(f"{v:+.3f}" for v in row) + " |")
     for why in s["excluded"]:
         lines += ["", f"- **left out**: {why}"]
+    for g in s["sign_groups"]:
+        lines += [
+            "",
+            f"- **sign not measured** ({g['run']}, {g['points']} rolling points, taken "
+            f"{g['sign']}): {g['cause']}",
+        ]
     if s["events"]:
         lines += ["", "| run | event | measured m/s | before | after |", "|---|---|---|---|---|"]
         for r in s["events"]:

@@ -157,5 +157,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"{headline(res)} ({time.perf_counter() - t0:.1f} s)")
         for why in s["excluded"]:
             print(f"left out: {why}")
+        for g in s["sign_groups"]:
+            print(f"sign not measured ({g['points']} points, taken {g['sign']}): {g['cause']}")
         print(f"results in {args.out}")
     return 0

@@ -3,10 +3,14 @@
 Definitions (per branch, points in the order taken):
   * start speed (rising): the first speed at which the wing rolls after being stuck at low speed;
   * stop speed (falling): the first speed at which the wing is stuck after rolling, at the low end;
-  * friction band: the stuck points between rolling points of opposite sign (friction holds the
-    wing still around reversal), as [lowest, highest] speed;
-  * reversal speed: where the roll rate changes sign; with a friction band, the middle of the band,
-    otherwise the linear interpolation between the two points of opposite sign.
+  * friction band: the stuck points between rolling points (friction holds the wing still around
+    reversal), as [lowest, highest] speed. The signs on either side are not compared: the R30A is
+    one sine-like channel, which cannot tell on which side of its peak a wing at rest within a
+    degree or two of it lies (rollwing_ros.rig.rate_tracker), so the roll rate measured after such
+    a stop may have the wrong sign;
+  * reversal speed: with a friction band, the middle of the band; otherwise where the roll rate
+    changes sign, by linear interpolation between the two rolling points of opposite sign (with
+    no stop between them the sign is not in doubt).
 """
 
 from __future__ import annotations
@@ -69,25 +73,23 @@ def _branch(points: list[SteadyPoint], rising: bool) -> BranchSpeeds:
             transition = pts[rolling_idx[0]].airspeed
         elif not rising and rolling_idx[-1] + 1 < len(pts):
             transition = pts[rolling_idx[-1] + 1].airspeed
-    # Reversal: rolling points of opposite sign with stuck points (or nothing) between them.
-    rolling = [p for p in pts if not p.stuck]
+    # Reversal: the first two consecutive rolling points with stuck points between them (the
+    # band), or else of opposite sign with nothing between them.
     band = (NAN, NAN)
     reversal = NAN
-    for a, b in itertools.pairwise(rolling):
+    for i, j in itertools.pairwise(rolling_idx):
+        a, b = pts[i], pts[j]
+        if j > i + 1:
+            band = (
+                min(p.airspeed for p in pts[i + 1 : j]),
+                max(p.airspeed for p in pts[i + 1 : j]),
+            )
+            reversal = 0.5 * (band[0] + band[1])
+            break
         if a.roll_rate * b.roll_rate < 0.0:
-            between = [
-                p.airspeed
-                for p in pts
-                if p.stuck
-                and min(a.airspeed, b.airspeed) < p.airspeed < max(a.airspeed, b.airspeed)
-            ]
-            if between:
-                band = (min(between), max(between))
-                reversal = 0.5 * (band[0] + band[1])
-            else:
-                reversal = a.airspeed + (b.airspeed - a.airspeed) * a.roll_rate / (
-                    a.roll_rate - b.roll_rate
-                )
+            reversal = a.airspeed + (b.airspeed - a.airspeed) * a.roll_rate / (
+                a.roll_rate - b.roll_rate
+            )
             break
     return BranchSpeeds(transition, band, reversal)
 

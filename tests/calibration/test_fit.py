@@ -3,13 +3,16 @@ within its intervals, and says what the data cannot determine instead of returni
 
 from __future__ import annotations
 
+import dataclasses
+import math
+
 import numpy as np
 
-from rollwing_ros.calibration.fit import calibrate
-from rollwing_ros.calibration.measurements import MeasuredEvent, MeasuredPoint, Run
+from rollwing_ros.calibration.fit import Objective, calibrate
+from rollwing_ros.calibration.measurements import MeasuredEvent, MeasuredPoint, Run, sign_groups
 from rollwing_ros.calibration.parameters import BREAKAWAY, DEFAULT_FIT, LE, SLIDING, STIFFNESS, TE
 from rollwing_ros.calibration.stick_model import Path, roll_rate_along
-from rollwing_ros.sweep.summary import FALLING, RISING
+from rollwing_ros.sweep.summary import FALLING, RISING, SteadyPoint
 
 TRUTH = {STIFFNESS: 0.85, BREAKAWAY: 1.3, SLIDING: 0.8, TE: 0.8, LE: 1.0}
 
@@ -92,3 +95,80 @@ def test_a_measured_event_the_model_cannot_produce_counts_but_does_not_break_the
     assert res.fitted == [STIFFNESS, SLIDING]
     assert all(np.isfinite(v) for v in res.values.values())
     assert res.chi2_reduced > 1.0
+
+
+def mirrored_after(run: Run, speed: float) -> Run:
+    """The run as the R30A shows it after a stop close to its peak (rollwing_ros.calibration
+    .direction): from the first stuck point on the falling branch at or below ``speed`` on, the
+    roll rates have the opposite sign, and those points form sign group 1."""
+    k = next(
+        i
+        for i, p in enumerate(run.points)
+        if p.branch == FALLING and p.direction == 0 and p.airspeed <= speed
+    )
+    run.points = [
+        p
+        if i <= k
+        else dataclasses.replace(p, roll_rate=-p.roll_rate, direction=-p.direction, sign_group=1)
+        for i, p in enumerate(run.points)
+    ]
+    run.sign_groups = {1: "a stop close to the peak"}
+    return run
+
+
+def test_a_sign_group_is_fitted_with_its_sign(cfg, model, start) -> None:
+    """The points after a stop at the R30A's peak, their signs mirrored: the fit gives the group
+    the mirrored sign and recovers the parameters as if the signs had been measured; taken as
+    measured, the same data pull the fit away (the failure the groups prevent)."""
+    true = truth(start, {STIFFNESS: 0.95, BREAKAWAY: 0.9, SLIDING: 0.9, TE: 1.05, LE: 1.0})
+    runs = [
+        mirrored_after(synthetic_run(model, true, 0.0, cfg.eta_te, np.random.default_rng(6)), 25.0)
+    ]
+    res = calibrate(model, runs, start, DEFAULT_FIT)
+    for n in res.fitted:
+        assert abs(res.values[n] - true[n]) <= res.ci95[n], (n, res.values[n], true[n])
+    assert Objective(model, runs).signs(res.values) == [{1: -1}]
+    assert 0.0 < res.chi2_reduced < 3.0
+    as_measured = [
+        dataclasses.replace(
+            runs[0], points=[dataclasses.replace(p, sign_group=0) for p in runs[0].points]
+        )
+    ]
+    assert calibrate(model, as_measured, start, DEFAULT_FIT).chi2_reduced > 100.0
+
+
+def test_a_stop_close_to_the_peak_starts_a_sign_group() -> None:
+    """Stuck points whose R30A angle lies within the half-width of a peak (pi/2 + k pi) start a
+    group, once per rest; a stop farther away, or a last rest with nothing rolling after it, does
+    not."""
+    half = math.radians(2.0)
+    rest_angle = {
+        10.0: 0.0,
+        20.0: 7.5 * math.pi + math.radians(1.0),
+        21.0: 7.5 * math.pi + math.radians(1.0),
+        26.0: 2.5 * math.pi + math.radians(3.0),
+        5.0: 0.5 * math.pi,
+    }
+    rows = [
+        (10.0, 0.0),
+        (15.0, 3.0),
+        (20.0, 0.0),
+        (21.0, 0.0),
+        (23.0, 1.0),
+        (26.0, 0.0),
+        (27.0, -1.0),
+        (5.0, 0.0),
+    ]
+    t = np.arange(0, 8 * 10, 0.01)
+    angle = np.zeros_like(t)
+    pts = []
+    for k, (u, p) in enumerate(rows):
+        stamp = 10.0 * (k + 1)
+        angle[(t > stamp - 10.0) & (t <= stamp)] = rest_angle.get(u, 0.0)
+        pts.append(SteadyPoint(u, p, 0.0, RISING, p == 0.0, stamp))
+    direction = [int(np.sign(p)) for _, p in rows]
+    groups, causes = sign_groups(pts, direction, t, angle, half, 1.0)
+    assert groups == [0, 0, 0, 1, 1, 1, 1, 1]
+    assert (
+        list(causes) == [1] and "1.00 deg from the peak" in causes[1] and "20.00 m/s" in causes[1]
+    )

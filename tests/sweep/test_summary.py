@@ -37,3 +37,14 @@ def test_a_sweep_that_never_rolls_or_never_stops_has_no_such_speeds() -> None:
     s = summarise(pts(RISING, [(5, 0), (10, 0)]) + pts(FALLING, [(10, 1.0), (5, 1.0)]))
     assert math.isnan(s.start_speed) and math.isnan(s.stop_speed)
     assert math.isnan(s.reversal_rising) and math.isnan(s.reversal_falling)
+
+
+def test_the_band_does_not_need_the_sign_after_it() -> None:
+    """After a stop within a degree or two of the R30A's peak the measured sign may be mirrored
+    (rollwing_ros.rig.rate_tracker): a stuck stretch between rolling points is the band whichever
+    signs lie on either side."""
+    mirrored = pts(RISING, [(10, 2.0), (20, 1.0), (24, 0), (25, 0), (26, 0.5), (30, 1.0)])
+    s = summarise(mirrored)
+    assert s.band_rising == (24, 25) and s.reversal_rising == 24.5
+    # without a stop the sign is not in doubt: no sign change, no reversal
+    assert math.isnan(summarise(pts(RISING, [(10, 2.0), (20, 1.0), (30, 0.5)])).reversal_rising)
