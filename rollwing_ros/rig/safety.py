@@ -24,7 +24,10 @@ tests without a ROS graph.
   rejected. A claim lapses like a command lease when its owner sends nothing; an emergency stop
   ends every claim (after the reset, controllers claim again).
 - **Accounting.** Every command is applied, or rejected with a reason; a gap in a controller's
-  sequence numbers counts as commands dropped on the way.
+  sequence numbers counts as commands dropped on the way. The count starts at the first command
+  the twin has from a controller: what a publisher sends before the twin's subscription has
+  matched it (DDS discovery matches each side in its own time) never arrives and cannot be told
+  from commands sent to an earlier twin.
 """
 
 from __future__ import annotations

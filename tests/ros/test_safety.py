@@ -188,6 +188,11 @@ def test_a_second_twin_on_the_domain_refuses_to_run(tmp_path: Path) -> None:
 
 
 def test_a_burst_of_ten_thousand_commands_is_fully_accounted_for(tmp_path: Path) -> None:
+    """Once the twin has a controller's commands, every one it sends after is applied, rejected
+    or counted as dropped (a gap in its sequence numbers). Before that, nothing can be counted:
+    a publisher that sees the twin's subscription may still be unknown to it (discovery is
+    matched on each side in its own time), and what it sends then never arrives, so the burst
+    starts after a first command has been seen (CI saw two such commands go uncounted)."""
     domain = fresh_domain_id()
     sim = start_sim(tmp_path, domain)
     n = 10_000
@@ -201,21 +206,30 @@ def test_a_burst_of_ten_thousand_commands_is_fully_accounted_for(tmp_path: Path)
                 QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
             )
             assert g.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
-            t0 = time.monotonic()
-            for k in range(1, n + 1):  # all invalid: beyond the tunnel's top speed
-                pub.publish(TunnelCommand(airspeed_setpoint=99.0, controller="burst", sequence=k))
-            burst = time.monotonic() - t0
-            # and one valid last command, so that a loss at the end would show as a gap too
-            pub.publish(TunnelCommand(airspeed_setpoint=0.0, controller="burst", sequence=n + 1))
 
             def accounted() -> int:
                 m = status[-1]
                 return m.commands_applied + m.commands_rejected + m.commands_dropped
 
-            assert g.spin_until(lambda: accounted() == n + 1, 30.0), status[-1]
+            # the same first command until the twin has it (a repeat is no gap)
+            first = TunnelCommand(airspeed_setpoint=0.0, controller="burst", sequence=1)
+            deadline = time.monotonic() + 20.0
+            while status[-1].commands_applied == 0 and time.monotonic() < deadline:
+                pub.publish(first)
+                g.spin_for(0.2)
+            assert status[-1].commands_applied > 0, status[-1]
+            g.spin_for(1.5)  # repeats in flight arrive; the counts go out once a second
+            before, applied_before = accounted(), status[-1].commands_applied
+            t0 = time.monotonic()
+            for k in range(2, n + 2):  # all invalid: beyond the tunnel's top speed
+                pub.publish(TunnelCommand(airspeed_setpoint=99.0, controller="burst", sequence=k))
+            burst = time.monotonic() - t0
+            # and one valid last command, so that a loss at the end would show as a gap too
+            pub.publish(TunnelCommand(airspeed_setpoint=0.0, controller="burst", sequence=n + 2))
+            assert g.spin_until(lambda: accounted() == before + n + 1, 30.0), status[-1]
             g.spin_for(1.5)
             m = status[-1]
-            assert accounted() == n + 1 and m.commands_applied == 1
+            assert accounted() == before + n + 1 and m.commands_applied == applied_before + 1
             log = sim.log()
     finally:
         sim.stop()
