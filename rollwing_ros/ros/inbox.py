@@ -23,6 +23,7 @@ import itertools
 from collections.abc import Iterator
 from typing import Any
 
+import numpy as np
 from rclpy.node import Node
 from rclpy.qos import QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -142,17 +143,28 @@ class R30ASampler:
                 continue
             stamps = block.stamps_ns()
             self.newest_ns = max(self.newest_ns, int(stamps[-1]))
-            for t_ns, w in zip(stamps.tolist(), block.arrays["roll_rate"].tolist(), strict=True):
-                t = 1e-9 * t_ns
-                if t < self.t_last:
-                    self.t_last = -float("inf")  # the stamps went back (a reset): follow
-                if t - self.t_last < self.period * (1.0 - 1e-6):
-                    continue
-                self.t_last = t
-                out.append((t, w))
+            out.extend(self._spaced(stamps, block.arrays["roll_rate"]))
         if len(out) > 1:
             out.sort(key=lambda s: s[0])
         return out
+
+    def _spaced(self, stamps_ns: Any, roll_rate: Any) -> list[tuple[float, float]]:
+        """A block's samples at least ``period`` apart in stamp time after the last one kept (the
+        block's stamps are evenly spaced: the first kept, then every k-th)."""
+        t = stamps_ns * 1e-9
+        if t[0] < self.t_last:
+            self.t_last = -float("inf")  # the stamps went back (a reset): follow
+        least = self.period * (1.0 - 1e-6)
+        i0 = int(np.searchsorted(t - self.t_last, least, side="left"))
+        if i0 >= t.size:
+            return []
+        step = 1
+        if t.size > 1:
+            dt = (t[-1] - t[0]) / (t.size - 1)
+            step = max(int(np.ceil(least / dt - 1e-9)), 1) if dt > 0.0 else t.size
+        idx = np.arange(i0, t.size, step)
+        self.t_last = float(t[idx[-1]])
+        return list(zip(t[idx].tolist(), roll_rate[idx].tolist(), strict=True))
 
     def destroy(self) -> None:
         self.samples.destroy()

@@ -165,6 +165,7 @@ class SimNode(Node):
         self.pub_wing = self.create_publisher(WingState, "wing/state", sensor_qos)
         self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", 10)
         self.pub_clock = self.create_publisher(Clock, "clock", 10) if self.own_clock else None
+        self._next_clock = 0.0  # (monotonic wall time of the next /clock: CLOCK_PERIOD)
         # What the twin is (rollwing_ros.interfaces.rig_description): latched, again on every
         # accepted change.
         self.description = RigDescription(
@@ -351,7 +352,10 @@ class SimNode(Node):
         self.published += len(batch)
         t = self.rig.time
         if self.pub_clock is not None:
-            self.pub_clock.publish(Clock(clock=to_time(self.origin + t)))
+            now = time.monotonic()
+            if now >= self._next_clock:
+                self._next_clock = now + CLOCK_PERIOD
+                self.pub_clock.publish(Clock(clock=to_time(self.origin + t)))
         if t >= self._next_state:
             self._next_state = t + self.state_period
             self.publish_state()
@@ -465,10 +469,16 @@ class SimNode(Node):
 
 
 #: Sim seconds per chunk as fast as possible: each message costs the twin tens of microseconds
-#: of DDS per subscriber whatever its size, so a chunk is one R30A block, one /clock and at most
-#: one tunnel and wing state (docs/benchmarks/bench_main_job.txt: the main job records in 46 s
-#: with 50 ms chunks, 33 s with 100 ms).
-FAST_CHUNK = 0.1
+#: of DDS per subscriber whatever its size, and each chunk a fixed share of Python, so a chunk is
+#: one R30A block and at most one tunnel and wing state (docs/benchmarks/bench_main_job.txt: the
+#: main job records in 46 s with 50 ms chunks, 31 s with 100 ms, 29 s with 250 ms).
+FAST_CHUNK = 0.25
+#: Wall seconds between two /clock messages at most (100 Hz, as simulators publish their clock:
+#: a clock per chunk would cost a message per millisecond in real time).
+CLOCK_PERIOD = 0.01
+#: Wall seconds between two spins of the executor (services, parameters): in real time, and
+#: faster than real time (building its wait set costs about a millisecond).
+SPIN_PERIOD_REAL_TIME, SPIN_PERIOD_FAST = 0.005, 0.05
 #: Wall seconds between two looks at the credits while the twin waits for a reader.
 FLOW_POLL = 0.0002
 
@@ -517,7 +527,7 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
             # Serve one pending service or parameter request. Building the wait set
             # costs about a millisecond, so this runs once per spin period of wall time.
             executor.spin_once(timeout_sec=0.0)
-            next_spin = now + (0.005 if scale == 1.0 else 0.02)
+            next_spin = now + (SPIN_PERIOD_REAL_TIME if scale == 1.0 else SPIN_PERIOD_FAST)
             now = time.monotonic()
         if now >= next_diag:
             rate = (node.published - count0) / max(now - wall_c, 1e-9)

@@ -256,10 +256,18 @@ class SweepNode(Node):
         wing = self.wing_in.take()
         for data in wing[:1] + wing[1:][-1:]:
             self.on_wing(deserialize_message(data, WingState))
-        for t, roll_rate in self.r30a.take():
-            if self.failed:
-                break
-            self.on_r30a(t, roll_rate)
+        samples = self.r30a.take()
+        i = 0
+        # one by one until the sweep starts (each asks whether the rig listens yet), then all the
+        # rest at once (rollwing_ros.sweep.sequencer.SweepSequencer.sample_many)
+        while i < len(samples) and not self.sweep.started and not self.failed:
+            self.on_r30a(*samples[i])
+            i += 1
+        if i < len(samples) and self.sweep.started and not self.failed:
+            for action in self.sweep.sample_many(samples[i:], True):
+                self.carry_out(action)
+                if self.failed:
+                    break
         if self.credit is not None:
             self.credit.took(self.r30a.newest_ns)
             self.credit.send()

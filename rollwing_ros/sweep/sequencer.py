@@ -12,6 +12,7 @@ runs. The sweep node (rollwing_ros.ros.sweep_node) is its adapter over ROS 2.
 
 from __future__ import annotations
 
+import bisect
 import math
 from collections import deque
 from dataclasses import dataclass
@@ -178,6 +179,45 @@ class SweepSequencer:
             )
         )
         return [*out, self.status(t, steady), *self._next_point(t)]
+
+    def sample_many(self, samples: list[tuple[float, float]], rig_listening: bool) -> list[Action]:
+        """:meth:`sample` for each (stamp, roll rate) of ``samples`` in stamp order, with the
+        same actions: samples before the next thing that can happen (a keep-alive, the end of the
+        dwell, a steadiness check) only join the window, which is trimmed when it is next read,
+        so that a batch of a few hundred samples costs a few calls of :meth:`sample`."""
+        out: list[Action] = []
+        times = [t for t, _ in samples]
+        i, n = 0, len(samples)
+        while i < n:
+            due = self._next_due()
+            if due is not None:
+                j = bisect.bisect_left(times, due, lo=i)
+                if self.phase == "measuring":
+                    self.window.extend(samples[i:j])
+                i = j
+                if i >= n:
+                    break
+            out += self.sample(samples[i][0], samples[i][1], rig_listening)
+            i += 1
+        return out
+
+    def _next_due(self) -> float | None:
+        """The stamp before which a sample can change nothing but the window (None: any can)."""
+        if self.index < 0 or self.done:
+            return None
+        rule = self.profile.settle
+        keepalive = self.t_sent + KEEPALIVE
+        if math.isnan(self.t_arrived):
+            # arrival is judged on the tunnel's airspeed, which does not change within a batch
+            _, target = self.points[self.index]
+            far = not abs(self.airspeed - target) <= rule.speed_tolerance
+            return keepalive if far else None
+        if self.phase != "measuring":
+            return min(keepalive, self.t_arrived + rule.dwell)
+        check = self.t_check + CHECK_PERIOD
+        if self.window:  # (a check needs 0.95 of a window after its oldest sample)
+            check = max(check, self.window[0][0] + 0.95 * rule.window)
+        return min(keepalive, check)
 
     # -------------------------------------------------------------- sequence
     def _start(self) -> list[Action]:

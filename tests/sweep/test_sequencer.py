@@ -128,3 +128,41 @@ def test_steadiness_is_scatter_and_trend_within_tolerance(rates: list[float], st
     rule = SettleRule()
     times = [0.01 * k for k in range(len(rates))]
     assert is_steady(times, rates, rule.tolerance, rule.horizon) is steady
+
+
+def _batched_run(tmp_path: Path, one_by_one: bool, seed: int = 7) -> list[object]:
+    """A rig whose roll rate settles exponentially (time constant 0.3 s) with noise, its airspeed
+    reaching the setpoint 1 s after a command, taken in batches of 1 to 400 samples at 200 Hz
+    (as the sweep node takes them): every action, in order."""
+    p = tmp_path / "p.yaml"
+    p.write_text(PROFILE)
+    seq = SweepSequencer(load_profile(p))
+    rng = np.random.default_rng(seed)
+    actions: list[object] = []
+    held, t_cmd, rate, t, k = 0.0, 0.0, 0.0, 0.0, 0
+    while not seq.done and t < 300.0:
+        size = int(rng.integers(1, 401))
+        seq.tunnel_state(held if t - t_cmd >= 1.0 else 0.5 * held)
+        batch = []
+        for _ in range(size):
+            t = k * 0.005
+            rate += (roll_rate(held) - rate) * (1.0 - math.exp(-0.005 / 0.3))
+            batch.append((t, rate + float(rng.normal(0.0, 0.002))))
+            k += 1
+        if one_by_one:
+            out = [a for s in batch for a in seq.sample(s[0], s[1], rig_listening=k > 20)]
+        else:
+            out = seq.sample_many(batch, rig_listening=k > 20)
+        for a in out:
+            if isinstance(a, SetAirspeed) and a.airspeed != held:
+                held, t_cmd = a.airspeed, t
+        actions += out
+    assert seq.done
+    return actions
+
+
+def test_a_batch_of_samples_gives_the_actions_of_its_samples_one_by_one(tmp_path: Path) -> None:
+    """sample_many skips what cannot change anything (before a keep-alive, the end of the dwell
+    or a steadiness check) and gives exactly the actions of sample for each sample."""
+    for seed in (7, 8, 9):
+        assert _batched_run(tmp_path, False, seed) == _batched_run(tmp_path, True, seed)
