@@ -33,6 +33,8 @@ from rollwing_ros.sweep.progress import Progress
 
 #: The twin as a recorded tunnel test runs it: owning the clock (sim time), starting in real time,
 #: its sensor streams reliable so that the recorder loses nothing.
+#: Wall seconds the sweep may take to begin once everything is up (it starts in real time).
+SWEEP_START_TIMEOUT = 60.0
 TWIN_PARAMETERS: dict[str, Any] = {"own_clock": True, "time_scale": 1.0, "reliable_sensors": True}
 
 
@@ -221,6 +223,18 @@ def run(
             if not g.spin_until(recorder_on_sweep, 30.0):
                 raise ExperimentFailed(
                     "the recorder did not subscribe to the sweep topics within 30 s"
+                )
+
+            # and the sweep has begun (its first status comes with its first point): a twin let
+            # loose before would run sim seconds by the dozen while the sweep looks for the rig
+            def sweep_started() -> bool:
+                check()
+                return bool(status)
+
+            if not g.spin_until(sweep_started, SWEEP_START_TIMEOUT):
+                raise ExperimentFailed(
+                    f"the sweep did not begin within {SWEEP_START_TIMEOUT:.0f} s (it waits for "
+                    "the rig's commands, claim and spring services, and safety status)"
                 )
             set_time_scale(g, 0.0)
             last = ""

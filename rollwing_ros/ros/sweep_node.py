@@ -35,7 +35,9 @@ import sys
 import time
 from typing import Any
 
+import rclpy
 from rclpy.clock import Clock, ClockType
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message
 from rollwing_msgs.msg import (
@@ -59,6 +61,7 @@ from rollwing_ros.ros.node_cli import NodeCli
 from rollwing_ros.ros.node_params import NodeParam, declare
 from rollwing_ros.ros.recorded import recorder_matched
 from rollwing_ros.ros.runner import run_node
+from rollwing_ros.ros.supervision import ParentWatch
 from rollwing_ros.sweep.applied import AppliedState
 from rollwing_ros.sweep.plan import PlanError, RigLimits, check_plan, require_runnable, rig_limits
 from rollwing_ros.sweep.profile import ProfileError, RampProfile, load_profile
@@ -168,7 +171,7 @@ class SweepNode(Node):
         self.pub_result = self.create_publisher(SweepResult, "sweep/result", qos.LATCHED)
         self.r30a = R30ASampler(self, judge_rate)
         self.credit = CreditSender(self) if v["flow_control"] else None
-        self.create_timer(0.01, self.take_r30a, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        # (the channel is taken by the node's loop, run(), not by a timer of the executor)
         # The states come at the twin's state rate in sim time (thousands a second of wall time
         # faster than real time): taken raw with the R30A samples, only the newest decoded.
         self.tunnel_in = Inbox(self, TunnelState, "tunnel/state", qos.SENSOR, raw=True)
@@ -182,6 +185,7 @@ class SweepNode(Node):
         self.lock_client = self.create_client(SetBool, "sim/lock_spring")
         self.claim_client = self.create_client(ClaimControl, "tunnel/claim")
         self.sequence = 0
+        self._last_sent: dict[type, tuple[Action, float]] = {}
         self.t_matched: float | None = None
         self.get_logger().info(f"profile '{self.profile.name}': {len(self.sweep.points)} points")
 
@@ -305,8 +309,21 @@ class SweepNode(Node):
         return recorder_matched(self, pubs, self.recorder)
 
     # -------------------------------------------------------------- outputs
+    def repeat_too_soon(self, action: SetAirspeed | SetSurfaces) -> bool:
+        """Whether ``action`` repeats the last command of its kind within REPEAT_WALL s of wall
+        time: then it is not sent (see REPEAT_WALL)."""
+        now = time.monotonic()
+        key = type(action)
+        last = self._last_sent.get(key)
+        if last is not None and last[0] == action and now - last[1] < REPEAT_WALL:
+            return True
+        self._last_sent[key] = (action, now)
+        return False
+
     def carry_out(self, action: Action) -> None:
         """One action of the sequencer, as a ROS message or service call."""
+        if isinstance(action, SetAirspeed | SetSurfaces) and self.repeat_too_soon(action):
+            return
         if isinstance(action, SetAirspeed):
             self.sequence += 1
             self.pub_tunnel.publish(
@@ -408,6 +425,43 @@ class SweepNode(Node):
         self.pub_status.publish(st)
 
 
+#: Wall seconds between two looks at the channel (a take costs microseconds when nothing came).
+POLL_PERIOD = 0.005
+#: Wall seconds between two spins of the executor (the rig's safety status, service responses,
+#: the failed status's timer): building its wait set costs about a millisecond.
+SPIN_PERIOD = 0.02
+#: A command that repeats the last one of its kind (a keep-alive) is sent at most this often, in
+#: wall seconds: faster than real time the keep-alives come every KEEPALIVE s of sim time,
+#: hundreds a second of wall time, and the tunnel's lease they renew needs wall_grace (1 s by
+#: default) of wall time to lapse as well as its sim time.
+REPEAT_WALL = 0.1
+
+
+def run(node: SweepNode, executor: SingleThreadedExecutor) -> None:
+    """The sweep's loop: take the channel every POLL_PERIOD, spin the executor every
+    SPIN_PERIOD (a spin serves one callback: as many spins as there were ready), stop when the
+    supervising process is gone."""
+    parent = ParentWatch()
+    next_spin = 0.0
+    while rclpy.ok():
+        node.take_r30a()
+        now = time.monotonic()
+        if now >= next_spin:
+            for _ in range(SPINS_PER_PERIOD):
+                executor.spin_once(timeout_sec=0.0)
+            next_spin = time.monotonic() + SPIN_PERIOD
+            if parent.gone():
+                node.get_logger().warning(
+                    f"the supervising process (pid {parent.pid}) is gone: stopping"
+                )
+                return
+        time.sleep(POLL_PERIOD)
+
+
+#: Callbacks served per spin period at most (the safety status, a service response, a timer).
+SPINS_PER_PERIOD = 3
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point (``argv`` as sys.argv: ``-h``/``--dump-params FILE`` before ``--ros-args``)."""
     return run_node(
@@ -416,6 +470,7 @@ def main(argv: list[str] | None = None) -> int:
         argv,
         (ProfileError, PlanError, ValueError),
         (SweepFailed,),
+        loop=run,
         cli=CLI,
     )
 

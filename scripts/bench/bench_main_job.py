@@ -31,7 +31,7 @@ from rollwing_ros.bag.r30a import r30a_roll_rates
 from rollwing_ros.bag.reader import read_bag
 
 
-def main_job(profile: str, tmp: Path, k: int) -> dict[str, float]:
+def main_job(profile: str, tmp: Path, k: int, sim_params: list[str]) -> dict[str, float]:
     t0 = time.monotonic()
     p = subprocess.run(
         [
@@ -45,6 +45,7 @@ def main_job(profile: str, tmp: Path, k: int) -> dict[str, float]:
             str(tmp),
             "--name",
             f"run{k}",
+            *[a for p in sim_params for a in ("--sim-param", p)],
         ],
         capture_output=True,
         text=True,
@@ -114,10 +115,13 @@ def main() -> None:
     ap.add_argument("--repeats", type=int, default=3, help="main job runs")
     ap.add_argument("--profile", default="r0_flexible")
     ap.add_argument("--campaign", action="store_true", help="also run the paper's campaign")
+    ap.add_argument(
+        "--sim-param", action="append", default=[], metavar="NAME:=VALUE", help="for the twin"
+    )
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     args = ap.parse_args()
     with tempfile.TemporaryDirectory() as d:
-        runs = [main_job(args.profile, Path(d), k) for k in range(args.repeats)]
+        runs = [main_job(args.profile, Path(d), k, args.sim_param) for k in range(args.repeats)]
         figure(
             f"main job, {args.repeats} runs: recorded in "
             + Stats([r["recorded"] for r in runs]).spread(" s", ".1f", n=False)
