@@ -446,7 +446,7 @@ NODE_PARAMS: tuple[NodeParam, ...] = (
         "state_rate",
         100.0,
         "publish rate of tunnel and wing state, in sim time (at most once per chunk of sim "
-        "time: 10 Hz as fast as possible)",
+        "time: 4 Hz as fast as possible)",
         1.0,
         1000.0,
         unit="Hz",

@@ -166,6 +166,7 @@ class SimNode(Node):
         self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", 10)
         self.pub_clock = self.create_publisher(Clock, "clock", 10) if self.own_clock else None
         self._next_clock = 0.0  # (monotonic wall time of the next /clock: CLOCK_PERIOD)
+        self._next_block_ns = -1  # (where the next /r30a/block's stamps go on from)
         # What the twin is (rollwing_ros.interfaces.rig_description): latched, again on every
         # accepted change.
         self.description = RigDescription(
@@ -370,9 +371,16 @@ class SimNode(Node):
     def publish_block(self, stamp: Any, batch: Any) -> None:
         """One /r30a/block of the chunk's samples (stamped with the first one's time)."""
         period = self.rig.sensor.period
+        first_ns = round(float(stamp[0]) * 1e9)
+        # A block that follows on from the last one starts exactly where that one's grid goes on
+        # (the sample instants are sums of floats: rounded one by one, a block's first stamp may
+        # be a nanosecond off the grid of the block before).
+        if abs(first_ns - self._next_block_ns) <= 2:
+            first_ns = self._next_block_ns
+        self._next_block_ns = first_ns + round(len(batch) * period * 1e9)
         data = r30a_block.encode(
             "r30a",
-            round(float(stamp[0]) * 1e9),
+            first_ns,
             period,
             {
                 "output_voltage": batch.output_voltage,

@@ -137,8 +137,8 @@ def test_a_slow_lossless_reader_holds_the_twin_to_its_window_and_loses_nothing(
     assert len(stamps) > 500 and np.all(steps == PERIOD_NS), "every sample exactly once, in order"
     # one block (a chunk) per 20 ms wall: the reader holds the twin near HELD s of sim per s
     assert backlog / 1e9 < 4.6 * HELD * 1.5 + window + 1.0
-    # the window, plus the chunk in hand when the credit came (100 ms as fast as possible)
-    assert window * 1e9 * 0.5 < ahead <= (window + 0.1) * 1e9 + PERIOD_NS
+    # the window, plus the chunk in hand when the credit came (FAST_CHUNK as fast as possible)
+    assert window * 1e9 * 0.5 < ahead <= (window + FAST_CHUNK) * 1e9 + PERIOD_NS
     waiting = [d for d in diags if d.get("flow_waiting_for") == "test_reader"]
     assert waiting, "the twin's diagnostics name the reader it waits for"
     assert float(diags[-1]["flow_wait_s"]) > 1.0
