@@ -9,9 +9,10 @@ Measures, with the sim node as a separate process in a private domain:
     the default faster than real time) and per sample (/r30a) for the ROM (target at least 20x);
   * in sim time as fast as possible, how long (in sim time) a tunnel command takes to reach the
     rig: from the last /clock seen when it is sent to the first /tunnel/state with the new setpoint
-    (an upper bound: /clock reaches the benchmark late too; /tunnel/state comes every 0.02 s);
+    (an upper bound: /clock reaches the benchmark late too; /tunnel/state comes once a chunk);
   * the rig alone (no ROS) in the same run, for the share of the physics: in 2 s chunks and in the
-    node's 100 ms chunks (the sensor emulation's cost is per chunk).
+    node's chunks as fast as possible (sim_node.FAST_CHUNK; the sensor emulation's cost is per
+    chunk).
 
 Nodes are started with rollwing_ros.ros.launch (NodeSpec, NodeProcess), watched with
 rollwing_ros.ros.graph (Graph); timing with scripts/bench/timing.py.
@@ -38,6 +39,7 @@ from rollwing_ros.rig.tunnel import TunnelModel
 from rollwing_ros.rig.twin_config import twin_from_dict
 from rollwing_ros.ros.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.launch import NodeProcess, NodeSpec
+from rollwing_ros.ros.sim_node import FAST_CHUNK
 
 # A quick tunnel, so that the commanded airspeed is reached within the 2 s settling time.
 # One command holds the tunnel for a whole measurement: no command lease.
@@ -176,7 +178,7 @@ def main() -> None:
         for u in (15.0, 25.0):
             rig.set_airspeed(u)
             rig.advance(3.0)
-            for chunk in (2.0, 0.1):
+            for chunk in (2.0, FAST_CHUNK):
 
                 def two_seconds(rig: Rig = rig, chunk: float = chunk) -> None:
                     for _ in range(round(2.0 / chunk)):
