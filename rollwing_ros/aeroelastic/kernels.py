@@ -17,6 +17,11 @@ import numpy as np
 from numba import njit
 
 
+#: A state entry below this is zero (fo_commit, modal_commit): far below any circulation the
+#: model resolves, and above the subnormal numbers whose arithmetic is many times slower.
+TINY = 1e-200
+
+
 @njit(cache=True, fastmath=True)
 def fo_predict(s, p_state, p_te, p_le, eta_te, eta_le, y0):  # type: ignore[no-untyped-def]
     """y0 = P_state s + P_te eta_te + P_le eta_le; returns (torsion, roll) at alpha' = p' = 0."""
@@ -43,7 +48,9 @@ def fo_commit(s, y0, p_alpha, p_p, alpha, p_bar, src, last, first, relaxation, u
         u[first[n]] -= strip
         s[nk + n] = strip
     for i in range(nk):
-        s[i] = u[i]
+        # (a wake that decays at a steady state reaches subnormal numbers, about three times
+        # slower to step; parts below TINY are zero, as in modal_commit)
+        s[i] = u[i] if abs(u[i]) > TINY else 0.0
     m = s.shape[0]
     s[m - 2] = y0[2] + p_alpha[2] * alpha + p_p[2] * p_bar
     s[m - 1] = y0[3] + p_alpha[3] * alpha + p_p[3] * p_bar
@@ -73,10 +80,6 @@ def lti_commit(x, f, f_u, theta, buf):  # type: ignore[no-untyped-def]
         buf[i] = acc
     for i in range(n):
         x[i] = buf[i]
-
-
-#: A modal part below this is zero (modal_commit).
-TINY = 1e-200
 
 
 @njit(cache=True, fastmath=True)

@@ -9,7 +9,8 @@ Measures, with the sim node as a separate process in a private domain:
     the default faster than real time) and per sample (/r30a) for the ROM (target at least 20x);
   * in sim time as fast as possible, how long (in sim time) a tunnel command takes to reach the
     rig: from the last /clock seen when it is sent to the first /tunnel/state with the new setpoint
-    (an upper bound: /clock reaches the benchmark late too; /tunnel/state comes once a chunk);
+    (an upper bound: /clock comes at most every 10 ms of wall time, a second of sim time at 100x,
+    and reaches the benchmark late too; /tunnel/state comes once a chunk);
   * the rig alone (no ROS) in the same run, for the share of the physics: in 2 s chunks and in the
     node's chunks as fast as possible (sim_node.FAST_CHUNK; the sensor emulation's cost is per
     chunk).
@@ -104,6 +105,10 @@ def command_latency(parameters: Mapping[str, Any], commands: int) -> list[float]
             clock = g.collect(Clock, "/clock", QoSProfile(depth=10))
             state = g.collect(TunnelState, "/tunnel/state")
             g.spin_until(lambda: bool(clock) and bool(state), 20.0)
+            # a first command, not timed: the publisher's discovery takes wall seconds (hundreds
+            # of seconds of sim time at this speed)
+            g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=9.0))
+            g.spin_for(0.5)
             for k in range(commands):
                 target = 10.0 + (k % 7)
                 state.clear()
