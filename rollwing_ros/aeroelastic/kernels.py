@@ -16,7 +16,6 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-
 #: A state entry below this is zero (fo_commit, modal_commit): far below any circulation the
 #: model resolves, and above the subnormal numbers whose arithmetic is many times slower.
 TINY = 1e-200

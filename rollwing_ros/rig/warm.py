@@ -16,7 +16,6 @@ import hashlib
 from pathlib import Path
 
 import rollwing_ros
-
 from rollwing_ros.aeroelastic.config import load_config
 from rollwing_ros.rig.rig import Rig
 from rollwing_ros.rig.twin_config import twin_from_dict
