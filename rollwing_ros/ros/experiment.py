@@ -31,10 +31,10 @@ from rollwing_ros.sweep.plan import require_runnable, rig_limits
 from rollwing_ros.sweep.profile import load_profile, profile_path
 from rollwing_ros.sweep.progress import Progress
 
-#: The twin as a recorded tunnel test runs it: owning the clock (sim time), starting in real time,
-#: its sensor streams reliable so that the recorder loses nothing.
 #: Wall seconds the sweep may take to begin once everything is up (it starts in real time).
 SWEEP_START_TIMEOUT = 60.0
+#: The twin as a recorded tunnel test runs it: owning the clock (sim time), starting in real time,
+#: its sensor streams reliable so that the recorder loses nothing.
 TWIN_PARAMETERS: dict[str, Any] = {"own_clock": True, "time_scale": 1.0, "reliable_sensors": True}
 
 

@@ -476,8 +476,9 @@ class SimNode(Node):
         self.pub_diag.publish(arr)
 
 
-#: Sim seconds per chunk as fast as possible: each message costs the twin tens of microseconds
-#: of DDS per subscriber whatever its size, and each chunk a fixed share of Python, so a chunk is
+#: Sim seconds per chunk as fast as possible: each message costs the twin about a hundred
+#: microseconds of CPU per subscriber whatever its size (its own and the DDS threads'), and each
+#: chunk a fixed share of Python, so a chunk is
 #: one R30A block and at most one tunnel and wing state (docs/benchmarks/bench_main_job.txt: the
 #: main job records in 46 s with 50 ms chunks, 31 s with 100 ms, 29 s with 250 ms).
 FAST_CHUNK = 0.25

@@ -438,9 +438,9 @@ REPEAT_WALL = 0.1
 
 
 def run(node: SweepNode, executor: SingleThreadedExecutor) -> None:
-    """The sweep's loop: take the channel every POLL_PERIOD, spin the executor every
-    SPIN_PERIOD (a spin serves one callback: as many spins as there were ready), stop when the
-    supervising process is gone."""
+    """The sweep's loop: take the channel every POLL_PERIOD; every SPIN_PERIOD spin the executor
+    SPINS_PER_PERIOD times (a spin serves at most one ready callback); stop when the supervising
+    process is gone."""
     parent = ParentWatch()
     next_spin = 0.0
     while rclpy.ok():
