@@ -14,6 +14,7 @@ import numpy as np
 import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
+from rclpy.qos import QoSProfile, QoSReliabilityPolicy
 
 from rollwing_ros.interfaces.r30a_block import decode
 from rollwing_ros.ros.flow import CreditSender
@@ -48,14 +49,19 @@ class BlockReader:
     """A lossless reader of /r30a/block in the test's graph: takes raw blocks, keeps every
     sample stamp, and (if ``credit``) reports its progress on /flow/credit."""
 
-    def __init__(self, g: Graph, credit: bool, name: str = "test_reader"):
+    def __init__(self, g: Graph, credit: bool, name: str = "test_reader", depth: int | None = None):
         from rollwing_msgs.msg import R30ABlock
 
         self.cls = R30ABlock
         # a node no executor spins, so that nothing but take() takes the blocks
         self.node = Node(name, context=g.context, start_parameter_services=False)
+        qos = (
+            SENSOR_RELIABLE
+            if depth is None
+            else QoSProfile(depth=depth, reliability=QoSReliabilityPolicy.RELIABLE)
+        )
         self.sub = self.node.create_subscription(
-            R30ABlock, "/r30a/block", lambda _m: None, SENSOR_RELIABLE, raw=True
+            R30ABlock, "/r30a/block", lambda _m: None, qos, raw=True
         )
         self.credit = CreditSender(self.node, name) if credit else None
         self.stamps: list[np.ndarray] = []
@@ -147,18 +153,29 @@ def test_a_slow_lossless_reader_holds_the_twin_to_its_window_and_loses_nothing(
 def test_without_a_credit_the_twin_is_not_held(tmp_path: Path) -> None:
     """The same slow reader without credit: the twin runs on (sim time far beyond what one
     block per 20 ms would give), and a reliable keep-last history overwrites what the reader
-    could not take: lossless delivery is what credit buys."""
+    could not take: lossless delivery is what credit buys. (The reader keeps a history of
+    DEPTH blocks, so that the loss comes once the twin is DEPTH chunks ahead whatever the load,
+    not after the 2000 of the twin's own history: 500 s of sim time in 250 ms chunks; a loaded
+    CI saw a twin that had not got that far.)"""
+    depth = 100
     domain = fresh_domain_id()
     sim = start_twin(tmp_path, domain)
     try:
         with Graph(domain) as g:
-            reader = BlockReader(g, credit=False)
+            reader = BlockReader(g, credit=False, depth=depth)
             diags = twin_diagnostics(g)
             assert g.spin_until(lambda: reader.take(1) > 0, 20.0), sim.log()
+
+            def far_ahead() -> bool:
+                """The twin has published twice DEPTH blocks more than the reader took."""
+                published = float(diags[-1]["sim_time"]) / FAST_CHUNK if diags else 0.0
+                return published > len(reader.stamps) + 2 * depth
+
             t0 = time.monotonic()
-            while time.monotonic() - t0 < 3.0:
+            while time.monotonic() - t0 < 3.0 or not far_ahead():
                 g.spin_for(0.02)
                 reader.take(1)
+                assert time.monotonic() - t0 < 60.0, "the twin did not get far ahead in 60 s"
             g.spin_until(lambda: len(diags) > 1, 5.0)
     finally:
         sim.stop()
