@@ -78,3 +78,16 @@ def test_every_folder_is_a_documented_package() -> None:
             init = d / "__init__.py"
             assert init.exists() and ast.get_docstring(ast.parse(init.read_text())), d.name
             assert d.name in LAYERS, f"{d.name} is not placed in LAYERS"
+
+
+def test_the_sweep_controller_starts_without_the_compiler() -> None:
+    """The sweep node reads the rig's configuration (its plan checks) but runs no kernel: it must
+    not load numba (half a second of its start-up, on the experiment's critical path). The
+    parameters live apart from the compiled laws (rig/r30a_model.py, rig/tunnel_law.py)."""
+    import subprocess
+    import sys
+
+    code = "import sys, rollwing_ros.ros.sweep_node; print(sorted(m for m in sys.modules if m.split('.')[0] in ('numba', 'scipy', 'matplotlib')))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]", out.stdout

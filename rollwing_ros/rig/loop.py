@@ -46,7 +46,7 @@ from __future__ import annotations
 from numba import njit
 
 from rollwing_ros.aeroelastic.kernels import fo_commit, fo_predict, lti_predict, modal_commit
-from rollwing_ros.rig.tunnel import tunnel_advance
+from rollwing_ros.rig.tunnel_law import tunnel_advance
 
 # state slots
 T, U, U_SET, PHI, P, P_DOT, ALPHA, ALPHA_RATE, STUCK, DIVERGED, LOCKED = range(11)

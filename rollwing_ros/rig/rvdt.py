@@ -27,9 +27,10 @@ import math
 from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
-from rollwing_ros.rig.ema import ema_gain, ema_sigma, low_pass
+from rollwing_ros.rig.ema import ema_gain, ema_sigma
 
 if TYPE_CHECKING:
     from rollwing_ros.rig.r30a import R30AModel
@@ -70,6 +71,53 @@ def sigma_sin(model: R30AModel) -> float:
     return math.hypot(v_noise / full, exc) / 1.5
 
 
+@njit(cache=True)
+def read_samples(  # type: ignore[no-untyped-def]
+    true_angles,
+    noise,
+    full_scale,
+    gain,
+    noise_rms,
+    lsb,
+    code_min,
+    code_max,
+    excitation,
+    excitation_noise_rms,
+    exc_gain,
+    exc_state,
+    sensitivity,
+    out_voltage,
+    out_excitation,
+    out_code,
+    out_saturated,
+    out_angle,
+):
+    """The front end, sample by sample, compiled (:meth:`RatiometricConditioner.read` gives its
+    arguments): the output ``full_scale`` g(phi) (full_scale = V_exc S), amplified, with its
+    noise, digitised; the excitation reference low-passed (exponential mean of gain ``exc_gain``,
+    carried in ``exc_state[0]``); the ratiometric value through the inverse characteristic. The
+    same operations in the same order as :func:`characteristic` and
+    :func:`inverse_characteristic` on arrays (tests/rig/test_rvdt.py holds the two together), in
+    one pass instead of a dozen array passes per batch."""
+    y = exc_state[0]
+    for i in range(true_angles.shape[0]):
+        s = math.sin(true_angles[i])
+        v_out = full_scale * (s + s**3.0 / 6.0)
+        code = np.rint((gain * v_out + noise_rms * noise[0, i]) / lsb)
+        out_saturated[i] = code <= code_min or code >= code_max
+        code = min(max(code, code_min), code_max)
+        out_code[i] = np.int64(code)
+        v_meas = np.float64(out_code[i]) * lsb / gain
+        y += exc_gain * ((excitation + excitation_noise_rms * noise[1, i]) - y)
+        out_voltage[i] = v_meas
+        out_excitation[i] = y
+        v = min(max(v_meas / (y * sensitivity), -G_MAX), G_MAX)
+        w = math.sqrt(9.0 * v * v + 8.0)
+        r = np.cbrt(3.0 * v + w) + np.cbrt(3.0 * v - w)
+        out_angle[i] = math.asin(min(max(r, -1.0), 1.0))
+    exc_state[0] = y
+
+
 class Reading(NamedTuple):
     """One batch through the front end (arrays of the batch's length; SI)."""
 
@@ -102,13 +150,32 @@ class RatiometricConditioner:
         """Digitise the output for the true angles (rad) with unit white noise ``noise`` (shape
         (2, n): row 0 the output channel's, row 1 the excitation channel's)."""
         m = self.model
-        v_out = m.excitation_voltage * m.sensitivity * characteristic(true_angles)
-        code = np.rint((m.gain * v_out + m.noise_rms * noise[0]) / self.lsb)
-        saturated = (code <= self.code_min) | (code >= self.code_max)
-        code = np.clip(code, self.code_min, self.code_max).astype(np.int64)
-        v_meas = code * self.lsb / m.gain
-        exc = low_pass(
-            m.excitation_voltage + m.excitation_noise_rms * noise[1], self.exc_gain, self.exc_state
+        n = true_angles.shape[0]
+        out = Reading(
+            np.empty(n),
+            np.empty(n),
+            np.empty(n, dtype=np.int64),
+            np.empty(n, dtype=np.bool_),
+            np.empty(n),
         )
-        angle = inverse_characteristic(v_meas / (exc * m.sensitivity))
-        return Reading(v_meas, exc, code, saturated, angle)
+        read_samples(
+            np.asarray(true_angles, dtype=np.float64),
+            noise,
+            m.excitation_voltage * m.sensitivity,
+            float(m.gain),
+            float(m.noise_rms),
+            self.lsb,
+            float(self.code_min),
+            float(self.code_max),
+            float(m.excitation_voltage),
+            float(m.excitation_noise_rms),
+            self.exc_gain,
+            self.exc_state,
+            float(m.sensitivity),
+            out.output_voltage,
+            out.excitation_voltage,
+            out.adc_code,
+            out.saturated,
+            out.angle,
+        )
+        return out

@@ -1,25 +1,15 @@
 """Tunnel airspeed dynamics: a first-order lag with a rate limit (a real tunnel cannot jump).
 
-:func:`tunnel_advance` is the law, compiled; the rig's time loop (rollwing_ros.rig.loop) runs it
-every step with a :class:`TunnelModel`'s parameters, and :meth:`TunnelModel.advance` runs the same
-function.
+rollwing_ros.rig.tunnel_law.tunnel_advance is the law, compiled; the rig's time loop
+(rollwing_ros.rig.loop) runs it every step with a :class:`TunnelModel`'s parameters, and
+:meth:`TunnelModel.advance` runs the same function. This module holds the parameters only, so that
+what reads a rig's configuration (the sweep's plan checks) does not load the compiler.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-from numba import njit
-
-
-@njit(cache=True)
-def tunnel_advance(u, u_set, dt, tau, rate, u_max):  # type: ignore[no-untyped-def]
-    """Airspeed after ``dt``: the first-order lag of time constant ``tau`` towards ``u_set``, exact
-    over dt (none for tau = 0), its step limited to +-rate dt, clipped to [0, u_max]."""
-    target = u_set + (u - u_set) * math.exp(-dt / tau) if tau > 0.0 else u_set
-    step = min(rate * dt, max(-rate * dt, target - u))
-    return min(max(u + step, 0.0), u_max)
 
 
 @dataclass(frozen=True)
@@ -46,7 +36,9 @@ class TunnelModel:
 
     def advance(self, speed: float, setpoint: float, dt: float) -> float:
         """Airspeed after dt seconds (exact for the lag within the rate limit, per step): the
-        rig's law, :func:`tunnel_advance`, with float64 arguments as the rig passes them."""
+        rig's law, tunnel_law.tunnel_advance, with float64 arguments as the rig passes them."""
+        from rollwing_ros.rig.tunnel_law import tunnel_advance
+
         return float(
             tunnel_advance(
                 float(speed),

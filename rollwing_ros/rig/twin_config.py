@@ -8,7 +8,7 @@ from typing import Any
 
 from rollwing_ros.aeroelastic.config import ConfigError
 from rollwing_ros.aeroelastic.units import to_si
-from rollwing_ros.rig.r30a import R30AModel
+from rollwing_ros.rig.r30a_model import R30AModel
 from rollwing_ros.rig.tunnel import TunnelModel
 
 

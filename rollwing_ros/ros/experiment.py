@@ -24,7 +24,7 @@ from rollwing_ros.config.params_file import read_params_file
 from rollwing_ros.ros import qos, rig_params
 from rollwing_ros.ros.bridge import bridge_spec, layout_path
 from rollwing_ros.ros.graph import Graph, fresh_domain_id
-from rollwing_ros.ros.launch import NodeProcess, NodeSpec, parse_assignments
+from rollwing_ros.ros.launch import NodeProcess, NodeSpec, parse_assignments, stop_together
 from rollwing_ros.ros.recorder import recorded_count
 from rollwing_ros.ros.supervision import supervised_env
 from rollwing_ros.sweep.plan import require_runnable, rig_limits
@@ -175,8 +175,10 @@ def run(
             if not quiet:
                 print(f"live: Foxglove on ws://127.0.0.1:{live_port} ({layout_path()})")
         with Graph(domain) as g:
+            # the client of the twin's parameters now: its discovery runs while the others start
+            g.parameter_client("rollwing_sim")
             results = g.collect(SweepResult, "/sweep/result", qos.LATCHED)
-            status = g.collect(SweepStatus, "/sweep/status", QoSProfile(depth=50))
+            status = g.collect(SweepStatus, "/sweep/status", qos.STATUS)
             diagnostics = g.collect(DiagnosticArray, "/diagnostics", QoSProfile(depth=50))
 
             def recorder_ready() -> bool:
@@ -255,9 +257,10 @@ def run(
             latched = ["/sweep/result"] + (["/gearing/schedule"] if "gearing node" in procs else [])
             wait_until_recorded(g, diagnostics, latched, check, 30.0)
     finally:
-        for name in ("Foxglove bridge", "sweep controller", "gearing node", "sim node", "recorder"):
-            if name in procs:
-                procs[name].stop()
+        # the others at once (their stops take a few tenths of a second each), then the
+        # recorder, which finalises the bag with everything they published
+        stop_together([p for name, p in procs.items() if name != "recorder"])
+        rec.stop()
     if rec.proc is not None and rec.proc.returncode not in (0, None):
         raise ExperimentFailed(
             f"the recorder failed (code {rec.proc.returncode}):\n{rec.log()[-2000:]}"

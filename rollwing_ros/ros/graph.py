@@ -32,6 +32,7 @@ class Graph:
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self._publishers: dict[str, Any] = {}
+        self._clients: dict[str, Any] = {}
 
     def collect(
         self, msg_type: Any, topic: str, qos: QoSProfile = qos_profile_sensor_data
@@ -61,13 +62,28 @@ class Graph:
     def spin_for(self, seconds: float) -> None:
         self.spin_until(lambda: False, seconds)
 
+    def client(self, srv_type: Any, name: str) -> Any:
+        """The client of service ``name`` (made once): made early, before it is needed, its
+        discovery is done by the time of the call (a client made just before its call may wait
+        seconds for the server to match it, its request reached and its response not)."""
+        client = self._clients.get(name)
+        if client is None:
+            client = self._clients[name] = self.node.create_client(srv_type, name)
+        return client
+
     def call(self, srv_type: Any, name: str, request: Any, timeout: float = 10.0) -> Any:
-        client = self.node.create_client(srv_type, name)
+        client = self.client(srv_type, name)
         if not self.spin_until(client.service_is_ready, timeout):
             raise TimeoutError(f"service {name} not available")
         future = client.call_async(request)
         self.spin_until(future.done, timeout)
         return future.result()
+
+    def parameter_client(self, node: str) -> Any:
+        """The client of the node's set_parameters service (see :meth:`client`)."""
+        from rcl_interfaces.srv import SetParameters
+
+        return self.client(SetParameters, f"/{node.lstrip('/')}/set_parameters")
 
     def set_parameters(self, node: str, values: dict[str, Any], timeout: float = 10.0) -> list[str]:
         """Set parameters of the node named ``node`` (its set_parameters service); returns the
@@ -75,6 +91,7 @@ class Graph:
         from rcl_interfaces.srv import SetParameters
         from rclpy.parameter import Parameter
 
+        self.parameter_client(node)
         request = SetParameters.Request(
             parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]
         )

@@ -118,15 +118,23 @@ class NodeProcess:
     def alive(self) -> bool:
         return self.proc is not None and self.proc.poll() is None
 
-    def stop(self, timeout: float = 5.0) -> int | None:
-        """SIGINT, then SIGTERM, then SIGKILL; returns the exit code."""
+    def interrupt(self) -> None:
+        """SIGINT, without waiting (:meth:`stop` with ``interrupted`` then waits)."""
+        if self.alive():
+            assert self.proc is not None
+            self.proc.send_signal(signal.SIGINT)
+
+    def stop(self, timeout: float = 5.0, interrupted: bool = False) -> int | None:
+        """SIGINT (unless :meth:`interrupt` sent it: ``interrupted``), then SIGTERM, then SIGKILL,
+        each after ``timeout`` s; returns the exit code."""
         p = self.proc
         if p is None:
             return None
         for sig in (signal.SIGINT, signal.SIGTERM):
             if p.poll() is not None:
                 break
-            p.send_signal(sig)
+            if not (interrupted and sig == signal.SIGINT):
+                p.send_signal(sig)
             try:
                 p.wait(timeout=timeout)
             except subprocess.TimeoutExpired:
@@ -147,3 +155,12 @@ class NodeProcess:
 
     def __exit__(self, *exc: object) -> None:
         self.stop()
+
+
+def stop_together(procs: list[NodeProcess], timeout: float = 5.0) -> None:
+    """Stop ``procs`` at once: SIGINT to all, then wait for each (with :meth:`NodeProcess.stop`'s
+    escalation); the wall time is the slowest one's, not their sum."""
+    for p in procs:
+        p.interrupt()
+    for p in procs:
+        p.stop(timeout, interrupted=True)

@@ -32,6 +32,13 @@ LATCHED = QoSProfile(
 #: Sensor streams when they must reach a recorder losslessly: reliable, with a deep history for
 #: repairs while a reader is descheduled (keep-last, so the publisher never blocks).
 SENSOR_RELIABLE = QoSProfile(depth=2000, reliability=QoSReliabilityPolicy.RELIABLE)
+#: A node's status: reliable, and a late joiner gets the latest ones (transient local), so that a
+#: reader matched just after a status went out (the sweep's first one, say) still has it.
+STATUS = QoSProfile(
+    depth=10,
+    reliability=QoSReliabilityPolicy.RELIABLE,
+    durability=QoSDurabilityPolicy.TRANSIENT_LOCAL,
+)
 
 
 def offered_profiles(publishers: list[Any]) -> list[dict[str, Any]]:

@@ -56,6 +56,11 @@ def run_node(
         print(f"{name}: {err}", file=sys.stderr)
         rclpy.try_shutdown()
         return 2
+    except KeyboardInterrupt:
+        # stopped while it was still starting (a supervisor that gives up, Ctrl-C): no traceback
+        print(f"{name}: interrupted while starting", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 130
     executor = SingleThreadedExecutor()
     executor.add_node(node)
     parent = ParentWatch()

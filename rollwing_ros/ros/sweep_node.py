@@ -4,7 +4,8 @@ Ramps the tunnel up and then down through the profile's speeds (rollwing_ros.swe
 the surfaces and the spring, judges from the R30A channel when each point is steady (the state
 machine is rollwing_ros.sweep.sequencer; this node carries out its actions), and publishes
 
-    /sweep/status  rollwing_msgs/SweepStatus  (reliable, at every R30A window check)
+    /sweep/status  rollwing_msgs/SweepStatus  (reliable, transient local: the latest ten; at each
+                                              point and every R30A window check)
     /sweep/result  rollwing_msgs/SweepResult  (reliable, transient local: latched)
 
 Before anything moves it checks the profile against the rig's limits (rollwing_ros.sweep.plan:
@@ -167,7 +168,7 @@ class SweepNode(Node):
         self.sweep = SweepSequencer(self.profile)
         self.pub_tunnel = self.create_publisher(TunnelCommand, "tunnel/command", qos.RELIABLE)
         self.pub_surfaces = self.create_publisher(SurfaceCommand, "surfaces/command", qos.RELIABLE)
-        self.pub_status = self.create_publisher(SweepStatus, "sweep/status", qos.RELIABLE)
+        self.pub_status = self.create_publisher(SweepStatus, "sweep/status", qos.STATUS)
         self.pub_result = self.create_publisher(SweepResult, "sweep/result", qos.LATCHED)
         self.r30a = R30ASampler(self, judge_rate)
         self.credit = CreditSender(self) if v["flow_control"] else None

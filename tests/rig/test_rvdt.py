@@ -103,3 +103,45 @@ def test_sigma_sin_predicts_the_scatter_of_readings_near_the_extreme() -> None:
     phi = np.full(n, math.radians(85.0))
     r = front.read(phi, np.random.default_rng(3).standard_normal((2, n)))
     assert np.std(np.abs(np.sin(r.angle))) == pytest.approx(sigma_sin(m), rel=0.05)
+
+
+def _reference_read(
+    front: RatiometricConditioner, true_angles: np.ndarray, noise: np.ndarray
+) -> tuple[np.ndarray, ...]:
+    """The front end as array operations (the module docstring's chain, written with
+    characteristic and inverse_characteristic): what the compiled read_samples must give."""
+    m = front.model
+    v_out = m.excitation_voltage * m.sensitivity * characteristic(true_angles)
+    code = np.rint((m.gain * v_out + m.noise_rms * noise[0]) / front.lsb)
+    saturated = (code <= front.code_min) | (code >= front.code_max)
+    code = np.clip(code, front.code_min, front.code_max).astype(np.int64)
+    v_meas = code * front.lsb / m.gain
+    exc = np.empty_like(v_meas)
+    y = front.exc_state[0]
+    for i, x in enumerate(m.excitation_voltage + m.excitation_noise_rms * noise[1]):
+        y += front.exc_gain * (x - y)
+        exc[i] = y
+    front.exc_state[0] = y
+    angle = inverse_characteristic(v_meas / (exc * m.sensitivity))
+    return v_meas, exc, code, saturated, angle
+
+
+def test_compiled_front_end_is_the_array_chain_sample_for_sample() -> None:
+    """read (compiled, one pass) against the same chain as array operations, over several turns,
+    both ADC ends (a gain that saturates) and two batches (the excitation filter carried over)."""
+    rng = np.random.default_rng(3)
+    for gain in (20.0, 60.0):
+        model = R30AModel(gain=gain, noise_rms=0.01, excitation_noise_rms=0.01)
+        fast, ref = RatiometricConditioner(model), RatiometricConditioner(model)
+        for _ in range(2):
+            phi = rng.uniform(-4.0 * np.pi, 4.0 * np.pi, 2000)
+            noise = rng.standard_normal((2000, 2)).T  # (the channel's layout: a transposed view)
+            got = fast.read(phi, noise)
+            want = _reference_read(ref, phi, noise)
+            np.testing.assert_array_equal(got.adc_code, want[2])
+            np.testing.assert_array_equal(got.saturated, want[3])
+            for a, b in ((got.output_voltage, want[0]), (got.excitation_voltage, want[1])):
+                np.testing.assert_allclose(a, b, rtol=1e-14, atol=0.0)
+            np.testing.assert_allclose(got.angle, want[4], rtol=0.0, atol=1e-12)
+            assert fast.exc_state[0] == pytest.approx(ref.exc_state[0], rel=1e-15)
+        assert got.saturated.any() == (gain == 60.0)

@@ -9,7 +9,8 @@ import pytest
 
 from rollwing_ros.rig import loop
 from rollwing_ros.rig.rig import Rig
-from rollwing_ros.rig.tunnel import TunnelModel, tunnel_advance
+from rollwing_ros.rig.tunnel import TunnelModel
+from rollwing_ros.rig.tunnel_law import tunnel_advance
 from rollwing_ros.rig.twin_config import twin_from_dict
 
 

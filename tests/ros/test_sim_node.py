@@ -351,3 +351,22 @@ def test_reliable_streams_are_paced_to_max_reliable_rate(tmp_path: Path) -> None
         sim.stop()
     print(f"\nreliable R30A stream paced at {rate:.0f} messages/s (budget 2000)")
     assert 500.0 < rate < 2000.0 * 1.15
+
+
+def test_interrupted_while_building_stops_without_a_traceback(tmp_path: Path) -> None:
+    """SIGINT as soon as the node is on the graph: the twin is still building its rig (about a
+    second before its first topic), and says so in one line instead of a KeyboardInterrupt
+    traceback (a supervisor that gives up on a start stops its nodes this way)."""
+    domain = fresh_domain_id()
+    sim = start_sim(tmp_path, domain)
+    with Graph(domain) as g:
+        assert g.spin_until(lambda: "rollwing_sim" in g.node.get_node_names(), 60.0)
+        building = "/tunnel/state" not in {n for n, _ in g.node.get_topic_names_and_types()}
+        sim.interrupt()
+        code = sim.stop(10.0, interrupted=True)
+    log = sim.log()
+    assert "Traceback" not in log, log
+    if building:
+        assert code == 130 and "rollwing_sim: interrupted while starting" in log, log
+    else:  # (a machine fast enough to be done already: a clean stop all the same)
+        assert code == 0, log
