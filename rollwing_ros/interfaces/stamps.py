@@ -12,10 +12,16 @@ _LE = struct.Struct("<iI")
 _BE = struct.Struct(">iI")
 
 
+def sec_nanosec(t: float) -> tuple[int, int]:
+    """(sec, nanosec) of a stamp from seconds (>= 0), nanoseconds rounded (as :func:`to_time`)."""
+    sec = math.floor(t)
+    return int(sec), min(round((t - sec) * 1e9), 999_999_999)
+
+
 def to_time(t: float) -> Time:
     """A builtin_interfaces/Time from seconds (>= 0), nanoseconds rounded."""
-    sec = math.floor(t)
-    return Time(sec=int(sec), nanosec=min(round((t - sec) * 1e9), 999_999_999))
+    sec, nanosec = sec_nanosec(t)
+    return Time(sec=sec, nanosec=nanosec)
 
 
 def ns_to_time(ns: int) -> Time:

@@ -57,13 +57,14 @@ from std_srvs.srv import SetBool, Trigger
 from rollwing_ros.aeroelastic.config import ConfigError, load_config
 from rollwing_ros.interfaces import r30a_block
 from rollwing_ros.interfaces.rig_description import RigDescription
-from rollwing_ros.interfaces.stamps import to_time
+from rollwing_ros.interfaces.stamps import sec_nanosec, to_time
 from rollwing_ros.rig.rig import CommandRejected, Rig
 from rollwing_ros.rig.safety import STATE_ESTOP, STATE_NAMES, STATE_WATCHDOG, Interlock
 from rollwing_ros.rig.twin_config import twin_from_dict
 from rollwing_ros.rig.warm import compile_kernels
 from rollwing_ros.ros import qos, rig_params
 from rollwing_ros.ros.cdr_batch import R30ACdr
+from rollwing_ros.ros.cdr_fixed import FixedCdr
 from rollwing_ros.ros.flow import CreditGate
 from rollwing_ros.ros.inbox import Inbox
 from rollwing_ros.ros.node_cli import NodeCli, Section
@@ -79,6 +80,23 @@ DUPLICATE_WAIT = 6.0
 
 
 NODE_NAME = "rollwing_sim"
+#: The fields publish_state writes, in the messages' order (checked against the built interfaces
+#: at start-up: a changed message definition is an error, not a garbled stream).
+TUNNEL_FIELDS = ("airspeed", "airspeed_setpoint", "dynamic_pressure", "air_density")
+WING_FIELDS = (
+    "roll_angle",
+    "roll_rate",
+    "roll_acceleration",
+    "twist",
+    "airspeed",
+    "eta_te",
+    "eta_le",
+    "aero_roll_moment",
+    "friction_moment",
+    "twist_moment",
+    "spring_locked",
+    "regime",
+)
 #: The forms of the R30A stream (parameter r30a_stream).
 R30A_STREAMS = ("auto", "samples", "blocks")
 
@@ -189,6 +207,12 @@ class SimNode(Node):
         self.add_on_set_parameters_callback(self.on_parameters)
         self._next_state = 0.0
         self._r30a_cdr = R30ACdr("r30a")
+        self._tunnel_cdr = FixedCdr(TunnelState, "tunnel")
+        self._wing_cdr = FixedCdr(WingState, "wing")
+        if self._tunnel_cdr.fields != TUNNEL_FIELDS or self._wing_cdr.fields != WING_FIELDS:
+            raise ValueError(
+                "rollwing_msgs' TunnelState or WingState is not the one this twin knows"
+            )
         self.held_by: str | None = None  # the reader the twin waits for (flow control)
         f = self.rig.friction
         self.get_logger().info(
@@ -395,30 +419,43 @@ class SimNode(Node):
         self.message_period_ns = round(len(batch) * period * 1e9)
 
     def publish_state(self, tunnel: bool = True, wing: bool = True) -> None:
+        """/tunnel/state and /wing/state at the rig's time now, as CDR bytes of their fixed
+        layouts (rollwing_ros.ros.cdr_fixed: a message a chunk each, faster than real time)."""
         s = self.rig.state()
-        cfg = self.rig.cfg
-        st = to_time(self.origin + s.time)
+        rho = self.rig.cfg.air_density
+        sec, nanosec = sec_nanosec(self.origin + s.time)
         if tunnel:
-            ts = TunnelState()
-            ts.header.stamp, ts.header.frame_id = st, "tunnel"
-            ts.airspeed, ts.airspeed_setpoint = s.airspeed, s.airspeed_setpoint
-            ts.air_density = cfg.air_density
-            ts.dynamic_pressure = 0.5 * cfg.air_density * s.airspeed**2
-            self.pub_tunnel.publish(ts)
+            self.pub_tunnel.publish(
+                self._tunnel_cdr.encode(
+                    sec,
+                    nanosec,
+                    s.airspeed,
+                    s.airspeed_setpoint,
+                    0.5 * rho * s.airspeed**2,
+                    rho,
+                )
+            )
         if not wing:
             return
-        w = WingState()
-        w.header.stamp, w.header.frame_id = st, "wing"
         rep = Rig.rep103_roll
-        w.roll_angle, w.roll_rate, w.roll_acceleration = (
-            rep(s.roll_angle),
-            rep(s.roll_rate),
-            rep(s.roll_acceleration),
+        self.pub_wing.publish(
+            self._wing_cdr.encode(
+                sec,
+                nanosec,
+                rep(s.roll_angle),
+                rep(s.roll_rate),
+                rep(s.roll_acceleration),
+                s.twist,
+                s.airspeed,
+                s.eta_te,
+                s.eta_le,
+                rep(s.aero_roll_moment),
+                rep(s.friction_moment),
+                s.twist_moment,
+                s.spring_locked,
+                s.regime,
+            )
         )
-        w.twist, w.airspeed, w.eta_te, w.eta_le = s.twist, s.airspeed, s.eta_te, s.eta_le
-        w.aero_roll_moment, w.friction_moment = rep(s.aero_roll_moment), rep(s.friction_moment)
-        w.twist_moment, w.spring_locked, w.regime = s.twist_moment, s.spring_locked, s.regime
-        self.pub_wing.publish(w)
 
     def publish_diagnostics(self, wall_rate: float) -> None:
         s = self.rig.state()

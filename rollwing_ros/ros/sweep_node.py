@@ -62,6 +62,7 @@ from rollwing_ros.ros.node_cli import NodeCli
 from rollwing_ros.ros.node_params import NodeParam, declare
 from rollwing_ros.ros.recorded import recorder_matched
 from rollwing_ros.ros.runner import run_node
+from rollwing_ros.ros.serve import serve_ready
 from rollwing_ros.ros.supervision import ParentWatch
 from rollwing_ros.sweep.applied import AppliedState
 from rollwing_ros.sweep.plan import PlanError, RigLimits, check_plan, require_runnable, rig_limits
@@ -439,8 +440,8 @@ REPEAT_WALL = 0.1
 
 
 def run(node: SweepNode, executor: SingleThreadedExecutor) -> None:
-    """The sweep's loop: take the channel every POLL_PERIOD; every SPIN_PERIOD spin the executor
-    SPINS_PER_PERIOD times (a spin serves at most one ready callback); stop when the supervising
+    """The sweep's loop: take the channel every POLL_PERIOD; every SPIN_PERIOD serve up to
+    SPINS_PER_PERIOD ready callbacks of the executor (serve_ready); stop when the supervising
     process is gone."""
     parent = ParentWatch()
     next_spin = 0.0
@@ -448,8 +449,7 @@ def run(node: SweepNode, executor: SingleThreadedExecutor) -> None:
         node.take_r30a()
         now = time.monotonic()
         if now >= next_spin:
-            for _ in range(SPINS_PER_PERIOD):
-                executor.spin_once(timeout_sec=0.0)
+            serve_ready(executor, SPINS_PER_PERIOD)
             next_spin = time.monotonic() + SPIN_PERIOD
             if parent.gone():
                 node.get_logger().warning(
@@ -459,7 +459,8 @@ def run(node: SweepNode, executor: SingleThreadedExecutor) -> None:
         time.sleep(POLL_PERIOD)
 
 
-#: Callbacks served per spin period at most (the safety status, a service response, a timer).
+#: Callbacks served per spin period at most (the safety status, a service response, a timer):
+#: rollwing_ros.ros.serve.serve_ready stops at the first look that finds none.
 SPINS_PER_PERIOD = 3
 
 

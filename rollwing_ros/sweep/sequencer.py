@@ -27,7 +27,11 @@ def is_steady(times: list[float], rates: list[float], tolerance: float, horizon:
     """Steady when the scatter (std) is within ``tolerance`` and so is the change the current
     trend would still make over ``horizon`` seconds (least-squares slope times horizon): an
     exponential approach with a time constant up to about ``horizon`` is then within tolerance
-    of its end value. Low airspeeds, where roll damping is weak, take longer to pass."""
+    of its end value. Low airspeeds, where roll damping is weak, take longer to pass.
+
+    The slope is the least-squares line's, in closed form (the covariance of time and rate over
+    the variance of time: what numpy.polyfit(t, r, 1) gives, at a twentieth of its cost; the
+    sweep judges a window ten times a second of stamp time)."""
     n = len(rates)
     if n < 4:
         return False
@@ -35,8 +39,10 @@ def is_steady(times: list[float], rates: list[float], tolerance: float, horizon:
     r = np.asarray(rates, float)
     if t[-1] - t[0] <= 0.0:
         return False
-    slope = float(np.polyfit(t - t[0], r, 1)[0])
-    return float(np.std(r)) <= tolerance and abs(slope) * horizon <= tolerance
+    tc = t - t.mean()
+    rc = r - r.mean()
+    slope = float(tc @ rc) / float(tc @ tc)
+    return math.sqrt(float(rc @ rc) / n) <= tolerance and abs(slope) * horizon <= tolerance
 
 
 @dataclass(frozen=True)

@@ -130,6 +130,26 @@ def test_steadiness_is_scatter_and_trend_within_tolerance(rates: list[float], st
     assert is_steady(times, rates, rule.tolerance, rule.horizon) is steady
 
 
+def test_steadiness_judges_as_the_least_squares_fit_does() -> None:
+    """The closed-form slope and scatter against numpy.polyfit and numpy.std on windows either
+    side of both limits (rates at a 1 kHz R30A's stamps, far from the origin of stamp time)."""
+    rule = SettleRule()
+    rng = np.random.default_rng(5)
+    agree = 0
+    for _ in range(400):
+        n = int(rng.integers(4, 600))
+        times = list(1.0e5 + 1e-3 * np.arange(n) + rng.uniform(0, 1e-4, n))
+        drift = rng.uniform(-2.0, 2.0) * rule.tolerance / rule.horizon
+        scatter = rng.uniform(0.0, 2.0) * rule.tolerance
+        rates = list(3.0 + drift * (np.array(times) - times[0]) + rng.normal(0, scatter, n))
+        t = np.array(times) - times[0]
+        slope = np.polyfit(t, rates, 1)[0]
+        want = np.std(rates) <= rule.tolerance and abs(slope) * rule.horizon <= rule.tolerance
+        assert is_steady(times, rates, rule.tolerance, rule.horizon) is bool(want)
+        agree += bool(want)
+    assert 40 < agree < 360  # (both answers well represented)
+
+
 def _batched_run(tmp_path: Path, one_by_one: bool, seed: int = 7) -> list[object]:
     """A rig whose roll rate settles exponentially (time constant 0.3 s) with noise, its airspeed
     reaching the setpoint 1 s after a command, taken in batches of 1 to 400 samples at 200 Hz
