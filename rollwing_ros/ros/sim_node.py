@@ -246,19 +246,19 @@ class SimNode(Node):
         if self._description_due:
             self._description_due = False
             self.publish_description()
+        arrived = [(inbox.take(), handle) for inbox, handle in self.commands]
+        if not any(msgs for msgs, _ in arrived):
+            return  # (the common case, after every chunk: no state to build)
         st = self.rig.state()
         before = (st.airspeed_setpoint, st.eta_te, st.eta_le)
-        taken = False
-        for inbox, handle in self.commands:
-            for msg in inbox.take():
-                taken = True
+        for msgs, handle in arrived:
+            for msg in msgs:
                 handle(msg)
-        if taken:
-            st = self.rig.state()
-            tunnel = st.airspeed_setpoint != before[0]
-            wing = (st.eta_te, st.eta_le) != before[1:]
-            if tunnel or wing:
-                self.publish_state(tunnel=tunnel, wing=wing)
+        st = self.rig.state()
+        tunnel = st.airspeed_setpoint != before[0]
+        wing = (st.eta_te, st.eta_le) != before[1:]
+        if tunnel or wing:
+            self.publish_state(tunnel=tunnel, wing=wing)
 
     def publish_description(self) -> None:
         """/rig/description: the twin's configuration, seed, time origin and every rig parameter."""
@@ -527,6 +527,10 @@ CLOCK_PERIOD = 0.01
 SPIN_PERIOD_REAL_TIME, SPIN_PERIOD_FAST = 0.005, 0.05
 #: Wall seconds between two looks at the credits while the twin waits for a reader.
 FLOW_POLL = 0.0002
+#: Wall seconds between two looks at the commands while the twin waits for a reader (they take
+#: effect at the next chunk, which the wait holds back anyway; looking at every FLOW_POLL cost
+#: about as much CPU as the credits).
+COMMAND_POLL_WAIT = 0.002
 
 
 def _pace(wall0: float, done: float, rate: float) -> bool:
@@ -547,7 +551,7 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
     sim0 = node.rig.time
     sent0 = node.published
     next_diag = wall0
-    next_spin = wall0
+    next_spin = next_commands = wall0
     count0, wall_c = node.published, wall0
     rate = 0.0
     while rclpy.ok():
@@ -556,7 +560,10 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
             run_down_and_exit(node)
             return
         scale = node.time_scale
-        node.poll_commands()
+        if node.held_by is None or time.monotonic() >= next_commands:
+            # after every chunk; while the twin waits for a reader, every COMMAND_POLL_WAIT
+            node.poll_commands()
+            next_commands = time.monotonic() + COMMAND_POLL_WAIT
         node.flow.take()
         node.held_by = node.flow.ahead_of(node.published_ns, node.message_period_ns)
         if node.held_by is None:
