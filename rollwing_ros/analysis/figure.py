@@ -3,6 +3,7 @@ curves, with the paper's printed speeds when given."""
 
 from __future__ import annotations
 
+import threading
 from pathlib import Path
 from typing import Any
 
@@ -11,11 +12,25 @@ import numpy as np
 from rollwing_ros.analysis.model_curves import fixed_curves, model_curves
 
 
-def draw(results: list[dict[str, Any]], path: Path) -> None:
-    """The figure at ``path`` (PNG) and beside it as SVG (same name, ``.svg``)."""
+def _load_plotting() -> None:
     import matplotlib
 
     matplotlib.use("Agg")
+    import matplotlib.pyplot
+
+
+def load_plotting_in_background() -> threading.Thread:
+    """Import the plotting library (about 1.8 s of CPU, most of a figure's time) in a daemon
+    thread: the experiment starts it while the run records, on CPU the twin leaves spare, so that
+    the figure after the run does not wait for it (:func:`draw` imports it again, at no cost)."""
+    thread = threading.Thread(target=_load_plotting, name="load-plotting", daemon=True)
+    thread.start()
+    return thread
+
+
+def draw(results: list[dict[str, Any]], path: Path) -> None:
+    """The figure at ``path`` (PNG) and beside it as SVG (same name, ``.svg``)."""
+    _load_plotting()
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7.5, 4.8))

@@ -20,6 +20,7 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.qos import QoSProfile
 
+from rollwing_ros.analysis.figure import load_plotting_in_background
 from rollwing_ros.config.params_file import read_params_file
 from rollwing_ros.ros import qos, rig_params
 from rollwing_ros.ros.bridge import bridge_spec, layout_path
@@ -239,6 +240,7 @@ def run(
                     "the rig's commands, claim and spring services, and safety status)"
                 )
             set_time_scale(g, 0.0)
+            load_plotting_in_background()  # (for the figure after the run)
             last = ""
             progress = Progress(total=len(prof.points()))
             while not results:
