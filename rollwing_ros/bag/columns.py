@@ -38,6 +38,7 @@ from rollwing_ros.bag.mcap_walk import Channel, walk
 from rollwing_ros.bag.r30a import R30A, R30A_BLOCK, block_definition_matches, decode_blocks
 from rollwing_ros.bag.reader import BagError, decoder, mcap_files
 from rollwing_ros.bag.salvage import channel_hint, read_metadata, scan
+from rollwing_ros.interfaces.rig_states import TUNNEL_FIELDS, WING_FIELDS
 
 BULK = ("/r30a", "/tunnel/state", "/wing/state")
 #: Topics of blocks, each expanded into the bulk stream it names.
@@ -59,21 +60,8 @@ BULK_FIELDS: dict[str, tuple[str, ...]] = {
         "roll_rate",
         "status",
     ),
-    "/tunnel/state": ("airspeed", "airspeed_setpoint", "dynamic_pressure", "air_density"),
-    "/wing/state": (
-        "roll_angle",
-        "roll_rate",
-        "roll_acceleration",
-        "twist",
-        "airspeed",
-        "eta_te",
-        "eta_le",
-        "aero_roll_moment",
-        "friction_moment",
-        "twist_moment",
-        "spring_locked",
-        "regime",
-    ),
+    "/tunnel/state": TUNNEL_FIELDS,
+    "/wing/state": WING_FIELDS,
 }
 
 

@@ -57,6 +57,12 @@ from std_srvs.srv import SetBool, Trigger
 from rollwing_ros.aeroelastic.config import ConfigError, load_config
 from rollwing_ros.interfaces import r30a_block
 from rollwing_ros.interfaces.rig_description import RigDescription
+from rollwing_ros.interfaces.rig_states import (
+    TUNNEL_FIELDS,
+    WING_FIELDS,
+    tunnel_values,
+    wing_values,
+)
 from rollwing_ros.interfaces.stamps import sec_nanosec, to_time
 from rollwing_ros.rig.rig import CommandRejected, Rig
 from rollwing_ros.rig.safety import STATE_ESTOP, STATE_NAMES, STATE_WATCHDOG, Interlock
@@ -80,23 +86,6 @@ DUPLICATE_WAIT = 6.0
 
 
 NODE_NAME = "rollwing_sim"
-#: The fields publish_state writes, in the messages' order (checked against the built interfaces
-#: at start-up: a changed message definition is an error, not a garbled stream).
-TUNNEL_FIELDS = ("airspeed", "airspeed_setpoint", "dynamic_pressure", "air_density")
-WING_FIELDS = (
-    "roll_angle",
-    "roll_rate",
-    "roll_acceleration",
-    "twist",
-    "airspeed",
-    "eta_te",
-    "eta_le",
-    "aero_roll_moment",
-    "friction_moment",
-    "twist_moment",
-    "spring_locked",
-    "regime",
-)
 #: The forms of the R30A stream (parameter r30a_stream).
 R30A_STREAMS = ("auto", "samples", "blocks")
 
@@ -422,40 +411,12 @@ class SimNode(Node):
         """/tunnel/state and /wing/state at the rig's time now, as CDR bytes of their fixed
         layouts (rollwing_ros.ros.cdr_fixed: a message a chunk each, faster than real time)."""
         s = self.rig.state()
-        rho = self.rig.cfg.air_density
         sec, nanosec = sec_nanosec(self.origin + s.time)
         if tunnel:
-            self.pub_tunnel.publish(
-                self._tunnel_cdr.encode(
-                    sec,
-                    nanosec,
-                    s.airspeed,
-                    s.airspeed_setpoint,
-                    0.5 * rho * s.airspeed**2,
-                    rho,
-                )
-            )
-        if not wing:
-            return
-        rep = Rig.rep103_roll
-        self.pub_wing.publish(
-            self._wing_cdr.encode(
-                sec,
-                nanosec,
-                rep(s.roll_angle),
-                rep(s.roll_rate),
-                rep(s.roll_acceleration),
-                s.twist,
-                s.airspeed,
-                s.eta_te,
-                s.eta_le,
-                rep(s.aero_roll_moment),
-                rep(s.friction_moment),
-                s.twist_moment,
-                s.spring_locked,
-                s.regime,
-            )
-        )
+            values = tunnel_values(s, self.rig.cfg.air_density)
+            self.pub_tunnel.publish(self._tunnel_cdr.encode(sec, nanosec, *values))
+        if wing:
+            self.pub_wing.publish(self._wing_cdr.encode(sec, nanosec, *wing_values(s)))
 
     def publish_diagnostics(self, wall_rate: float) -> None:
         s = self.rig.state()

@@ -44,6 +44,7 @@ from numpy.typing import NDArray
 
 from rollwing_ros.aeroelastic.config import RigConfig
 from rollwing_ros.bag.columns import BULK_FIELDS, Stream
+from rollwing_ros.interfaces.rig_states import tunnel_values, wing_values
 from rollwing_ros.rig.r30a import R30ABatch
 from rollwing_ros.rig.rig import CommandRejected, Rig
 from rollwing_ros.rig.safety import Interlock
@@ -200,29 +201,9 @@ class LockStep:
     def _state(self, tunnel: bool, wing: bool) -> None:
         s = self.rig.state()
         if tunnel:
-            q = 0.5 * self.rig.cfg.air_density * s.airspeed**2
-            self._tunnel.append(
-                (s.time, s.airspeed, s.airspeed_setpoint, q, self.rig.cfg.air_density)
-            )
+            self._tunnel.append((s.time, *tunnel_values(s, self.rig.cfg.air_density)))
         if wing:
-            rep = Rig.rep103_roll
-            self._wing.append(
-                (
-                    s.time,
-                    rep(s.roll_angle),
-                    rep(s.roll_rate),
-                    rep(s.roll_acceleration),
-                    s.twist,
-                    s.airspeed,
-                    s.eta_te,
-                    s.eta_le,
-                    rep(s.aero_roll_moment),
-                    rep(s.friction_moment),
-                    s.twist_moment,
-                    float(s.spring_locked),
-                    float(s.regime),
-                )
-            )
+            self._wing.append((s.time, *(float(v) for v in wing_values(s))))
 
     def _watch_safety(self) -> None:
         lock = self.lock

@@ -9,8 +9,8 @@ import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from rollwing_msgs.msg import R30ABlock, TunnelState, WingState
 
+from rollwing_ros.interfaces.rig_states import TUNNEL_FIELDS, WING_FIELDS
 from rollwing_ros.ros.cdr_fixed import FixedCdr
-from rollwing_ros.ros.sim_node import TUNNEL_FIELDS, WING_FIELDS
 
 SPEC = Path(__file__).resolve().parents[2] / "msgs_spec" / "rollwing_msgs" / "msg"
 
