@@ -354,19 +354,19 @@ def test_reliable_streams_are_paced_to_max_reliable_rate(tmp_path: Path) -> None
 
 
 def test_interrupted_while_building_stops_without_a_traceback(tmp_path: Path) -> None:
-    """SIGINT as soon as the node is on the graph: the twin is still building its rig (about a
-    second before its first topic), and says so in one line instead of a KeyboardInterrupt
-    traceback (a supervisor that gives up on a start stops its nodes this way)."""
+    """SIGINT as soon as the node is on the graph: the twin is most likely still building its
+    rig (about a second before its first topic) and says so in one line instead of a
+    KeyboardInterrupt traceback; if discovery was slower than the build, it stops cleanly from
+    its loop. Either way no traceback (a supervisor that gives up on a start stops its nodes so).
+    tests/ros/test_runner.py has the start-up path itself, without the race."""
     domain = fresh_domain_id()
     sim = start_sim(tmp_path, domain)
     with Graph(domain) as g:
         assert g.spin_until(lambda: "rollwing_sim" in g.node.get_node_names(), 60.0)
-        building = "/tunnel/state" not in {n for n, _ in g.node.get_topic_names_and_types()}
         sim.interrupt()
         code = sim.stop(10.0, interrupted=True)
     log = sim.log()
     assert "Traceback" not in log, log
-    if building:
-        assert code == 130 and "rollwing_sim: interrupted while starting" in log, log
-    else:  # (a machine fast enough to be done already: a clean stop all the same)
-        assert code == 0, log
+    assert code in (0, 130), log
+    if code == 130:
+        assert "rollwing_sim: interrupted while starting" in log, log
