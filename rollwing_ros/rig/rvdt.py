@@ -30,10 +30,10 @@ import numpy as np
 from numba import njit
 from numpy.typing import NDArray
 
-from rollwing_ros.rig.ema import ema_gain, ema_sigma
+from rollwing_ros.rig.ema import ema_gain, ema_sigma, low_pass
 
 if TYPE_CHECKING:
-    from rollwing_ros.rig.r30a import R30AModel
+    from rollwing_ros.rig.r30a_model import R30AModel
 
 #: The range of g = s + s^3/6 over s in [-1, 1]: +-7/6 at the extremes phi = +-90 deg.
 G_MAX = 7.0 / 6.0
@@ -94,12 +94,12 @@ def read_samples(  # type: ignore[no-untyped-def]
 ):
     """The front end, sample by sample, compiled (:meth:`RatiometricConditioner.read` gives its
     arguments): the output ``full_scale`` g(phi) (full_scale = V_exc S), amplified, with its
-    noise, digitised; the excitation reference low-passed (exponential mean of gain ``exc_gain``,
+    noise, digitised; the excitation reference low-passed (ema.low_pass, gain ``exc_gain``,
     carried in ``exc_state[0]``); the ratiometric value through the inverse characteristic. The
     same operations in the same order as :func:`characteristic` and
     :func:`inverse_characteristic` on arrays (tests/rig/test_rvdt.py holds the two together), in
     one pass instead of a dozen array passes per batch."""
-    y = exc_state[0]
+    exc = low_pass(excitation + excitation_noise_rms * noise[1], exc_gain, exc_state)
     for i in range(true_angles.shape[0]):
         s = math.sin(true_angles[i])
         v_out = full_scale * (s + s**3.0 / 6.0)
@@ -108,14 +108,12 @@ def read_samples(  # type: ignore[no-untyped-def]
         code = min(max(code, code_min), code_max)
         out_code[i] = np.int64(code)
         v_meas = np.float64(out_code[i]) * lsb / gain
-        y += exc_gain * ((excitation + excitation_noise_rms * noise[1, i]) - y)
         out_voltage[i] = v_meas
-        out_excitation[i] = y
-        v = min(max(v_meas / (y * sensitivity), -G_MAX), G_MAX)
+        out_excitation[i] = exc[i]
+        v = min(max(v_meas / (exc[i] * sensitivity), -G_MAX), G_MAX)
         w = math.sqrt(9.0 * v * v + 8.0)
         r = np.cbrt(3.0 * v + w) + np.cbrt(3.0 * v - w)
         out_angle[i] = math.asin(min(max(r, -1.0), 1.0))
-    exc_state[0] = y
 
 
 class Reading(NamedTuple):

@@ -7,9 +7,9 @@ values costs about 2 us. A message whose fields are a ``std_msgs/Header`` with a
 followed by primitive scalars has a fixed layout in CDR (XCDR1, little endian, as rmw_fastrtps
 writes it): after the 4-byte encapsulation header, the stamp's sec (int32) and nanosec (uint32),
 the frame_id as a uint32 length (with its NUL) and its bytes, then each field aligned to its own
-size counted from the end of the encapsulation header. :class:`FixedCdr` reads the field list from
-the message class (``get_fields_and_field_types``), lays it out so, and writes alignment padding
-as zeros. tests/ros/test_cdr_fixed.py holds it to rclpy's own serialisation and deserialises its
+size counted from the end of the encapsulation header. That layout is the one the bag readers
+decode flat streams with (rollwing_ros.bag.flat_cdr: ``message_fields`` of the message's
+definition, ``layout``); :class:`FixedCdr` writes it, alignment padding as zeros. tests/ros/test_cdr_fixed.py holds it to rclpy's own serialisation and deserialises its
 bytes with rclpy.
 """
 
@@ -18,28 +18,28 @@ from __future__ import annotations
 import struct
 from typing import Any
 
-#: struct format of each primitive a fixed layout may hold (rosidl type names).
-PRIMITIVES = {
-    "double": "d",
-    "float": "f",
-    "int64": "q",
-    "uint64": "Q",
-    "int32": "i",
-    "uint32": "I",
-    "int16": "h",
-    "uint16": "H",
-    "int8": "b",
-    "uint8": "B",
-    "octet": "B",
-    "char": "B",
-    "byte": "B",
-    "boolean": "?",
+from rollwing_ros.bag.flat_cdr import layout, message_fields
+from rollwing_ros.interfaces.definitions import full_definition
+
+#: struct format of each numpy field type a flat layout holds (kind, size).
+_STRUCT = {
+    ("f", 8): "d",
+    ("f", 4): "f",
+    ("i", 8): "q",
+    ("u", 8): "Q",
+    ("i", 4): "i",
+    ("u", 4): "I",
+    ("i", 2): "h",
+    ("u", 2): "H",
+    ("i", 1): "b",
+    ("u", 1): "B",
 }
 _ENCAPSULATION_LE = b"\x00\x01\x00\x00"
 
 
-def _pad(pos: int, size: int) -> int:
-    return -pos % size
+def type_name(msg_type: Any) -> str:
+    """``pkg/msg/Name`` of a rosidl message class."""
+    return f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
 
 
 class FixedCdr:
@@ -47,30 +47,27 @@ class FixedCdr:
     and the fields after the header, in the message's order (:attr:`fields`)."""
 
     def __init__(self, msg_type: Any, frame_id: str):
-        types = dict(msg_type.get_fields_and_field_types())
-        names = list(types)
-        if not names or types[names[0]] != "std_msgs/Header":
-            raise ValueError(f"{msg_type.__name__}: a fixed layout starts with a std_msgs/Header")
-        fid = frame_id.encode() + b"\x00"
-        pos = 12 + len(fid)  # sec, nanosec, the string's length, its bytes
+        fields = message_fields(full_definition(type_name(msg_type)))
+        if fields is None:
+            raise ValueError(
+                f"{msg_type.__name__} is not a std_msgs/Header followed by fixed-size primitives"
+            )
+        self.fields: tuple[str, ...] = tuple(name for _, name in fields)
+        fid = frame_id.encode()
+        dtype = layout(fields, fid)
+        placed: Any = dtype.fields or {}
+        pos = 4 + 12 + len(fid) + 1  # the encapsulation header, sec, nanosec, the frame_id
         fmt = "<"
-        self.fields: tuple[str, ...] = tuple(names[1:])
         for name in self.fields:
-            code = PRIMITIVES.get(types[name])
-            if code is None:
-                raise ValueError(
-                    f"{msg_type.__name__}.{name} ({types[name]}) is not a fixed-size primitive"
-                )
-            size = struct.calcsize("<" + code)
-            pad = _pad(pos, size)
-            fmt += "x" * pad + code
-            pos += pad + size
+            kind, at = placed[name][0], placed[name][1]
+            fmt += "x" * (at - pos) + _STRUCT[(kind.kind, kind.itemsize)]
+            pos = at + kind.itemsize
         self.msg_type = msg_type
         self.frame_id = frame_id
         self._head = struct.Struct("<iI")
-        self._frame = struct.pack("<I", len(fid)) + fid
+        self._frame = struct.pack("<I", len(fid) + 1) + fid + b"\x00"
         self._tail = struct.Struct(fmt)
-        self.size = 4 + pos
+        self.size = dtype.itemsize
 
     def encode(self, sec: int, nanosec: int, *values: Any) -> bytes:
         """The message's bytes: stamp ``sec``/``nanosec``, then one value per field."""
@@ -82,4 +79,4 @@ class FixedCdr:
         )
 
 
-__all__ = ["PRIMITIVES", "FixedCdr"]
+__all__ = ["FixedCdr", "type_name"]

@@ -91,11 +91,10 @@ class Graph:
         from rcl_interfaces.srv import SetParameters
         from rclpy.parameter import Parameter
 
-        self.parameter_client(node)
         request = SetParameters.Request(
             parameters=[Parameter(k, value=v).to_parameter_msg() for k, v in values.items()]
         )
-        res = self.call(SetParameters, f"/{node.lstrip('/')}/set_parameters", request, timeout)
+        res = self.call(SetParameters, self.parameter_client(node).srv_name, request, timeout)
         if res is None:
             return [f"no answer from /{node}/set_parameters"]
         return [

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 
+from rollwing_ros.rig.ema import low_pass
 from rollwing_ros.rig.r30a import R30AModel
 from rollwing_ros.rig.rvdt import (
     G_MAX,
@@ -116,12 +117,9 @@ def _reference_read(
     saturated = (code <= front.code_min) | (code >= front.code_max)
     code = np.clip(code, front.code_min, front.code_max).astype(np.int64)
     v_meas = code * front.lsb / m.gain
-    exc = np.empty_like(v_meas)
-    y = front.exc_state[0]
-    for i, x in enumerate(m.excitation_voltage + m.excitation_noise_rms * noise[1]):
-        y += front.exc_gain * (x - y)
-        exc[i] = y
-    front.exc_state[0] = y
+    exc = low_pass(
+        m.excitation_voltage + m.excitation_noise_rms * noise[1], front.exc_gain, front.exc_state
+    )
     angle = inverse_characteristic(v_meas / (exc * m.sensitivity))
     return v_meas, exc, code, saturated, angle
 

@@ -91,5 +91,5 @@ def test_the_twin_knows_the_built_interfaces_fields() -> None:
 
 
 def test_a_message_that_is_not_of_fixed_layout_is_refused() -> None:
-    with pytest.raises(ValueError, match="not a fixed-size primitive"):
+    with pytest.raises(ValueError, match="not a std_msgs/Header followed by fixed-size primitives"):
         FixedCdr(R30ABlock, "r30a")
