@@ -184,6 +184,7 @@ class Rig:
         self._fo[0][:] = 0.0
         self._lti[0][:] = 0.0
         self.sensor.reset(0.0)
+        self._samples = 0  # R30A samples taken since the reset
         self._next_sample = self.sensor.period
 
     def set_airspeed(self, setpoint: float) -> None:
@@ -291,7 +292,7 @@ class Rig:
         n_max = int(duration / self.sensor.period) + 4
         if self._out_t.shape[0] < n_max:
             self._out_t, self._out_phi = np.zeros(n_max), np.zeros(n_max)
-        n, self._next_sample = rl.run_until(
+        n, _ = rl.run_until(
             st,
             self._par,
             self._kind,
@@ -303,4 +304,9 @@ class Rig:
             self._out_t,
             self._out_phi,
         )
+        # The next sample instant is k times the period, a count rather than the kernel's running
+        # sum of floats, which drifts by nanoseconds from k / rate over 10^6 samples (17 ns at
+        # 1000 s): stamps stay on the grid of the rate however long the twin runs.
+        self._samples += n
+        self._next_sample = (self._samples + 1) * self.sensor.period
         return self.sensor.sample_batch(self._out_t[:n], self.rep103_roll(self._out_phi[:n]))

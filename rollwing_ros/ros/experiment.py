@@ -184,20 +184,16 @@ def run(
 
             def recorder_ready() -> bool:
                 check()
-                # (the recorder itself: the sweep subscribes to these too)
-                return all(
-                    any(
-                        i.node_name == "rollwing_recorder"
-                        for i in g.node.get_subscriptions_info_by_topic(t)
-                    )
-                    for t in ("/r30a", "/r30a/block", "/tunnel/state")
-                )
+                return recorder_subscribed(g, TWIN_TOPICS)
 
-            if not g.spin_until(recorder_ready, TWIN_START_TIMEOUT):
-                raise ExperimentFailed(
-                    f"the recorder did not subscribe to the twin within {TWIN_START_TIMEOUT:.0f} s"
-                )
             if "gearing node" in procs:
+                # the gearing node once the recorder listens to the twin, the sweep after it (its
+                # first point is geared)
+                if not g.spin_until(recorder_ready, TWIN_START_TIMEOUT):
+                    raise ExperimentFailed(
+                        f"the recorder did not subscribe to the twin within "
+                        f"{TWIN_START_TIMEOUT:.0f} s"
+                    )
                 procs["gearing node"].start()
 
                 def gearing_ready() -> bool:
@@ -206,38 +202,21 @@ def run(
 
                 if not g.spin_until(gearing_ready, 30.0):
                     raise ExperimentFailed("the gearing node did not come up within 30 s")
-                sweep.start()  # (after the gearing node: its first point is geared)
+                sweep.start()
 
-            def sweep_ready() -> bool:
-                check()
-                return g.node.count_publishers("/sweep/status") >= 1
-
-            if not g.spin_until(sweep_ready, 30.0):
-                raise ExperimentFailed("the sweep controller did not come up within 30 s")
-
-            # the recorder (beside this graph) must be subscribed to the sweep topics before the
-            # twin speeds up
-            def recorder_on_sweep() -> bool:
-                check()
-                return all(
-                    g.node.count_subscribers(t) >= 2 for t in ("/sweep/status", "/sweep/result")
-                )
-
-            if not g.spin_until(recorder_on_sweep, 30.0):
-                raise ExperimentFailed(
-                    "the recorder did not subscribe to the sweep topics within 30 s"
-                )
-
-            # and the sweep has begun (its first status comes with its first point): a twin let
-            # loose before would run sim seconds by the dozen while the sweep looks for the rig
+            # The sweep begins (its first status comes with its first point) once the rig answers
+            # and the recorder listens to the twin's topics and to its own (wait_for_recorder):
+            # nothing else to wait for here, where the graph is seen later still. A twin let
+            # loose before would run sim seconds by the dozen while the sweep looks for the rig;
+            # let loose now, it keeps real time until it takes commands (SimNode.pace_scale).
             def sweep_started() -> bool:
                 check()
                 return bool(status)
 
-            if not g.spin_until(sweep_started, SWEEP_START_TIMEOUT):
+            if not g.spin_until(sweep_started, TWIN_START_TIMEOUT + SWEEP_START_TIMEOUT):
                 raise ExperimentFailed(
-                    f"the sweep did not begin within {SWEEP_START_TIMEOUT:.0f} s (it waits for "
-                    "the rig's commands, claim and spring services, and safety status)"
+                    f"the sweep did not begin within {TWIN_START_TIMEOUT + SWEEP_START_TIMEOUT:.0f}"
+                    f" s: {start_stage(g)}"
                 )
             set_time_scale(g, 0.0)
             load_plotting_in_background()  # (for the figure after the run)
@@ -268,6 +247,34 @@ def run(
             f"the recorder failed (code {rec.proc.returncode}):\n{rec.log()[-2000:]}"
         )
     return bag_dir
+
+
+#: The twin's topics the recorder must hold before the sweep begins.
+TWIN_TOPICS = ("/r30a", "/r30a/block", "/tunnel/state")
+
+
+def recorder_subscribed(g: Graph, topics: tuple[str, ...]) -> bool:
+    """The recorder subscribes to each of ``topics`` (as this graph sees it)."""
+    return all(
+        any(i.node_name == "rollwing_recorder" for i in g.node.get_subscriptions_info_by_topic(t))
+        for t in topics
+    )
+
+
+def start_stage(g: Graph) -> str:
+    """What the start of a run still waits for, as this graph sees it (for a timeout's message)."""
+    if g.node.count_publishers("/r30a") == 0:
+        return "the twin has not come up (nothing publishes /r30a)"
+    if not recorder_subscribed(g, TWIN_TOPICS):
+        return "the recorder has not subscribed to the twin's topics"
+    if g.node.count_publishers("/sweep/status") == 0:
+        return "the sweep controller has not come up (nothing publishes /sweep/status)"
+    if not recorder_subscribed(g, ("/sweep/status", "/sweep/result")):
+        return "the recorder has not subscribed to the sweep's topics"
+    return (
+        "the sweep waits for the rig (its commands, claim and spring services, and safety "
+        "status): see its log"
+    )
 
 
 def progress_line(s: Any, progress: Progress, name: str, elapsed: float) -> str:

@@ -60,6 +60,11 @@ class Inbox:
         )
         self._sub = self._node.create_subscription(msg_type, topic, lambda _m: None, qos, raw=raw)
 
+    @property
+    def topic_name(self) -> str:
+        """The topic's fully qualified name."""
+        return str(self._sub.topic_name)
+
     def take(self) -> list[Any]:
         """Everything that arrived since the last call, oldest first (bytes if ``raw``)."""
         return [data for data, _info in take_all(self._sub, self.msg_type, self.raw)]
@@ -85,6 +90,11 @@ class StampSampler:
             reliability=QoSReliabilityPolicy.BEST_EFFORT,
         )
         self._inbox = Inbox(owner, msg_type, topic, qos, raw=True)
+
+    @property
+    def topic_name(self) -> str:
+        """The topic's fully qualified name."""
+        return self._inbox.topic_name
 
     def take(self) -> list[Any]:
         """Everything that arrived since the last call, thinned to the rate, oldest first."""
@@ -126,6 +136,11 @@ class R30ASampler:
         self.t_last = -float("inf")
         self.newest_ns = 0
         self.bad_blocks = 0
+
+    @property
+    def topic_names(self) -> tuple[str, str]:
+        """The fully qualified names of the channel's two forms (/r30a, /r30a/block)."""
+        return self.samples.topic_name, self._blocks.topic_name
 
     def take(self) -> list[tuple[float, float]]:
         out: list[tuple[float, float]] = []

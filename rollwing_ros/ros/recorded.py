@@ -4,7 +4,8 @@ A volatile publisher's message reaches only the subscriptions matched when it is
 that discovers a topic a moment later misses it (a one-shot command, say). A node started with
 ``wait_for_recorder:=NAME`` holds its output until :func:`recorder_matched` says that the node
 NAME subscribes to each of its topics and that every subscription the graph shows on them is
-matched by its publisher.
+matched by its publisher; :func:`recorder_reads` says that NAME subscribes to each rig topic the
+node acts on that has a publisher (so that the bag holds what the node saw when it acted).
 """
 
 from __future__ import annotations
@@ -23,5 +24,18 @@ def recorder_matched(node: Any, publishers: Iterable[Any], recorder: str) -> boo
         if not any(s.node_name == recorder for s in subs):
             return False
         if pub.get_subscription_count() < len(subs):
+            return False
+    return True
+
+
+def recorder_reads(node: Any, topics: Iterable[str], recorder: str) -> bool:
+    """True when ``recorder`` (a node name; empty: no wait) subscribes to each of ``topics`` that
+    has a publisher on the graph (a topic nobody publishes is not waited for)."""
+    if not recorder:
+        return True
+    for topic in topics:
+        if node.count_publishers(topic) == 0:
+            continue
+        if not any(s.node_name == recorder for s in node.get_subscriptions_info_by_topic(topic)):
             return False
     return True

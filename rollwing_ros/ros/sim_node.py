@@ -80,7 +80,9 @@ from rollwing_ros.ros.safety_services import DuplicateTwin, SafetyServices
 from rollwing_ros.ros.supervision import ParentWatch
 
 #: How long (wall s) a new twin looks for an older one on its domain before it takes commands,
-#: and how long at most while it sees another status publisher whose status has not arrived.
+#: and how long at most while it sees another status publisher whose status has not arrived
+#: (from the node's creation: the search overlaps the build of the rig). Until then it keeps real
+#: time whatever its time_scale (SimNode.pace_scale).
 DUPLICATE_CHECK = 1.5
 DUPLICATE_WAIT = 6.0
 
@@ -124,6 +126,8 @@ class SimNode(Node):
 
     def __init__(self) -> None:
         super().__init__(NODE_NAME, automatically_declare_parameters_from_overrides=False)
+        # the search for an older twin counts from here: DDS discovery runs while the rig builds
+        self.started = time.monotonic()
         node_values = declare(self, rig_params.NODE_PARAMS)
         cfg = load_config(node_values["config"])
         twin = twin_from_dict(cfg.extra.get("twin"))
@@ -143,7 +147,6 @@ class SimNode(Node):
         self.origin = 0.0 if self.own_clock else time.time()
         self.safety = SafetyServices(self, self.interlock, lambda: self.origin + self.rig.time)
         self.parent = ParentWatch()
-        self.started = time.monotonic()
         self.checked_duplicates = False
         self._next_duplicate_check = 0.0
 
@@ -266,6 +269,14 @@ class SimNode(Node):
         except CommandRejected as err:
             self._reject("surfaces", str(err), msg.controller, msg.sequence)
 
+    @property
+    def pace_scale(self) -> float:
+        """The time scale the loop keeps: time_scale once the twin takes commands, real time
+        before. A twin let loose before it takes commands would run sim seconds by the dozen
+        while its controller's first commands wait in its queue: the controller's claim would
+        lapse (no command for its lease) before the first of them took effect."""
+        return self.time_scale if self.checked_duplicates else 1.0
+
     def check_duplicates(self) -> None:
         """A twin that finds an older twin's safety status on its domain refuses to go on. It
         takes commands only after DUPLICATE_CHECK s alone (longer while another status
@@ -288,6 +299,10 @@ class SimNode(Node):
             waited = now - self.started
             if waited >= DUPLICATE_CHECK and (alone or waited >= DUPLICATE_WAIT):
                 self.checked_duplicates = True
+                self.get_logger().info(
+                    f"no older twin on ROS_DOMAIN_ID {self.context.get_domain_id()}: taking "
+                    f"commands from sim time {self.rig.time:.3f} s (in real time until now)"
+                )
 
     def set_parameters_atomically(self, parameter_list: list[Parameter]) -> SetParametersResult:
         """Count the refusals rclpy makes itself (ranges, read-only) as our callback's are."""
@@ -378,7 +393,7 @@ class SimNode(Node):
     def blocks(self) -> bool:
         """Whether the R30A stream goes out as blocks now (parameter r30a_stream)."""
         if self.r30a_stream == "auto":
-            return self.time_scale != 1.0
+            return self.pace_scale != 1.0
         return self.r30a_stream == "blocks"
 
     def publish_block(self, stamp: Any, batch: Any) -> None:
@@ -520,7 +535,7 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
         if node.parent.gone():
             run_down_and_exit(node)
             return
-        scale = node.time_scale
+        scale = node.pace_scale
         if node.held_by is None or time.monotonic() >= next_commands:
             # after every chunk; while the twin waits for a reader, every COMMAND_POLL_WAIT
             node.poll_commands()
@@ -556,7 +571,7 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
             behind = node.sensor_budget > 0.0 and _pace(
                 wall0, node.published - sent0, node.sensor_budget
             )
-        if behind or scale != node.time_scale:
+        if behind or scale != node.pace_scale:
             wall0, sim0, sent0 = time.monotonic(), node.rig.time, node.published
 
 

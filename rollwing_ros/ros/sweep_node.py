@@ -18,7 +18,8 @@ measured: rollwing_ros.sweep.applied), never with what the profile asked.
 
 With ``wait_for_recorder:=NAME`` it sends nothing until the node NAME (the recorder) subscribes
 to each of its topics and every subscription is matched, so that its first commands are in the
-bag.
+bag, and subscribes to the rig's topics it judges from (the R30A channel, the tunnel and wing
+states), so that the bag holds what it judged.
 
 Its clock is the R30A stamps, so it runs unchanged in real time and in the twin's sim time. It
 judges from R30A samples spaced at least 1/judge_rate apart in stamp time (default 200 Hz), taken
@@ -60,7 +61,7 @@ from rollwing_ros.ros.flow import CreditSender
 from rollwing_ros.ros.inbox import Inbox, R30ASampler
 from rollwing_ros.ros.node_cli import NodeCli
 from rollwing_ros.ros.node_params import NodeParam, declare
-from rollwing_ros.ros.recorded import recorder_matched
+from rollwing_ros.ros.recorded import recorder_matched, recorder_reads
 from rollwing_ros.ros.runner import run_node
 from rollwing_ros.ros.serve import serve_ready
 from rollwing_ros.ros.supervision import ParentWatch
@@ -129,8 +130,8 @@ PARAMS: tuple[NodeParam, ...] = (
     NodeParam(
         "wait_for_recorder",
         "",
-        "send nothing until this node (the recorder) subscribes to each of our topics, matched "
-        "(empty: no wait)",
+        "send nothing until this node (the recorder) subscribes to each of our topics, matched, "
+        "and to the rig's topics we read (empty: no wait)",
     ),
 )
 
@@ -304,11 +305,15 @@ class SweepNode(Node):
         return services or now - self.t_matched > SERVICE_WAIT
 
     def recorder_ready(self) -> bool:
-        """With wait_for_recorder: the recorder matched on every topic this node publishes."""
+        """With wait_for_recorder: the recorder matched on every topic this node publishes, and
+        subscribed to the rig's topics it reads (those that have a publisher)."""
         pubs = [self.pub_tunnel, self.pub_status, self.pub_result]
         if self.profile.command_surfaces:
             pubs.append(self.pub_surfaces)
-        return recorder_matched(self, pubs, self.recorder)
+        reads = (*self.r30a.topic_names, self.tunnel_in.topic_name, self.wing_in.topic_name)
+        return recorder_matched(self, pubs, self.recorder) and recorder_reads(
+            self, reads, self.recorder
+        )
 
     # -------------------------------------------------------------- outputs
     def repeat_too_soon(self, action: SetAirspeed | SetSurfaces) -> bool:

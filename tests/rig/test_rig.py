@@ -158,3 +158,17 @@ def test_the_model_form_not_in_use_gets_placeholders_of_its_types(cfg) -> None:
         assert real[0].size > own[0].size  # the model's own state, not a placeholder
         batch = rig.advance(0.1)
         assert len(batch) == 100  # one R30A sample a millisecond
+
+
+def test_sample_instants_stay_on_the_grid_of_the_rate_however_long_it_runs(rig) -> None:
+    """The R30A sample instants are k / rate to the nanosecond after 1000 s (10^6 samples) in
+    chunks of 250 ms: a count, not a running sum of floats (that drifted 17 ns by then, and a
+    stream switched from blocks to samples showed the jump)."""
+    period_ns = round(rig.sensor.period * 1e9)
+    k0, worst = 1, 0
+    while rig.time < 1000.0:
+        b = rig.advance(0.25)
+        k = np.arange(k0, k0 + len(b))
+        k0 += len(b)
+        worst = max(worst, int(np.max(np.abs(np.rint(b.stamp * 1e9) - k * period_ns))))
+    assert k0 - 1 >= 10**6 and worst == 0

@@ -43,6 +43,10 @@ def test_short_experiment_leaves_bag_and_comparison(tmp_path: Path) -> None:
     assert [p["stuck"] for p in res["points"]] == [True, False, False, False, False, True]
     assert res["complete"] and res["incomplete"] == []
     assert (bag / "comparison.png").stat().st_size > 10_000
+    # the sweep's claim held from its first command: the twin took its commands before it ran
+    # faster than real time (SimNode.pace_scale)
+    sim_log = (tmp_path / ".quick_logs" / "sim.log").read_text()
+    assert "taking commands" in sim_log and "lapsed" not in sim_log, sim_log
     # recorded from the first message: every command the sweep sent is in the bag, from #1
     from rollwing_ros.bag.reader import read_bag
 

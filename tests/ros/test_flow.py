@@ -229,7 +229,9 @@ def test_blocks_faster_than_real_time_samples_in_real_time_one_unbroken_stream(
     tmp_path: Path,
 ) -> None:
     """r30a_stream auto: blocks as fast as possible, per-sample /r30a at time_scale 1, and the
-    sample stamps run on without a gap or a repeat across the switch (to the nanosecond)."""
+    sample stamps run on without a gap or a repeat across the switch (to the nanosecond). (The
+    twin also keeps real time, per sample, until it takes commands: those samples come before
+    the blocks.)"""
     from rollwing_msgs.msg import R30AChannel
 
     domain = fresh_domain_id()
@@ -239,14 +241,16 @@ def test_blocks_faster_than_real_time_samples_in_real_time_one_unbroken_stream(
             reader = BlockReader(g, credit=False)
             samples = g.collect(R30AChannel, "/r30a", SENSOR_RELIABLE)
             assert g.spin_until(lambda: reader.take() >= 0 and len(reader.stamps) > 20, 20.0)
+            n0 = len(samples)  # (per sample before the blocks: real time at the start)
             assert g.set_parameters("rollwing_sim", {"time_scale": 1.0}) == []
-            assert g.spin_until(lambda: reader.take() >= 0 and len(samples) > 300, 20.0)
+            assert g.spin_until(lambda: reader.take() >= 0 and len(samples) > n0 + 300, 20.0)
     finally:
         sim.stop()
     blocks = reader.all_stamps()
-    per_sample = np.array([m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in samples])
+    stamps = np.array([m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in samples])
+    early, per_sample = stamps[stamps < blocks[0]], stamps[stamps > blocks[-1]]
+    assert early.size + per_sample.size == stamps.size, "no sample repeats one of a block"
     assert len(blocks) > 20 * 50 and len(per_sample) > 300
-    assert per_sample[0] > blocks[-1]
     both = np.concatenate([blocks, per_sample])
     steps = np.diff(both)
     # (a sample's stamp is the rig's sample instant rounded to the ns; a block places its later

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from rclpy.qos import QoSProfile
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
@@ -104,6 +105,32 @@ def test_publishes_within_two_seconds_and_takes_commands(tmp_path: Path) -> None
     finally:
         sim.stop()
     print(f"\nfirst R30A sample {first:.2f} s after launch")
+
+
+def test_keeps_real_time_until_it_takes_commands(tmp_path: Path) -> None:
+    """At time_scale 0 the twin keeps real time while it looks for an older twin (it takes no
+    commands yet: SimNode.pace_scale), so that a controller's first commands take effect near the
+    start of sim time (its claim would lapse otherwise), then runs as fast as it can."""
+    import re
+
+    from rosgraph_msgs.msg import Clock
+
+    from rollwing_ros.ros.sim_node import DUPLICATE_CHECK
+
+    domain = fresh_domain_id()
+    sim = start_sim(tmp_path, domain, SIM_TIME)
+    try:
+        with Graph(domain) as g:
+            clock = g.collect(Clock, "/clock", QoSProfile(depth=100))
+            assert g.spin_until(lambda: "taking commands" in sim.log(), 30.0), sim.log()
+            taken = re.search(r"taking commands from sim time ([\d.]+) s", sim.log())
+            assert taken is not None, sim.log()
+            # the search counts from the node's creation, so it ends within DUPLICATE_CHECK s of
+            # wall time of the loop's start: as many of sim time at most in real time
+            assert float(taken.group(1)) <= DUPLICATE_CHECK + 0.1, sim.log()
+            assert g.spin_until(lambda: clock and to_seconds(clock[-1].clock) > 30.0, 10.0)
+    finally:
+        sim.stop()
 
 
 def test_steady_roll_rate_stick_slip_and_sim_time(tmp_path: Path) -> None:

@@ -82,8 +82,18 @@ def _run_sweep(
 def test_a_command_the_rig_rejects_fails_the_sweep_with_the_reason(tmp_path: Path) -> None:
     """Another controller holds the tunnel: the sweep's claim is refused, it says why in a
     'failed' status and exits 1 (it does not sweep on unheard). The sweep waits for this test's
-    node as its recorder, so its first status (and everything after) reaches the test."""
-    from rollwing_msgs.msg import SurfaceCommand, SweepResult, SweepStatus, TunnelCommand
+    node as its recorder, so its first status (and everything after) reaches the test: the
+    node subscribes to the rig's topics the sweep reads, as a recorder does."""
+    from rollwing_msgs.msg import (
+        R30ABlock,
+        R30AChannel,
+        SurfaceCommand,
+        SweepResult,
+        SweepStatus,
+        TunnelCommand,
+        TunnelState,
+        WingState,
+    )
     from rollwing_msgs.srv import ClaimControl
 
     from rollwing_ros.ros import qos
@@ -97,6 +107,13 @@ def test_a_command_the_rig_rejects_fails_the_sweep_with_the_reason(tmp_path: Pat
             commands = g.collect(TunnelCommand, "/tunnel/command", qos.RELIABLE)
             g.collect(SweepResult, "/sweep/result", qos.LATCHED)
             surfaces = g.collect(SurfaceCommand, "/surfaces/command", qos.RELIABLE)
+            for msg_type, topic in (
+                (R30AChannel, "/r30a"),
+                (R30ABlock, "/r30a/block"),
+                (TunnelState, "/tunnel/state"),
+                (WingState, "/wing/state"),
+            ):
+                g.collect(msg_type, topic)
             claim = ClaimControl.Request(controller="operator", tunnel=True, lease=600.0)
             assert g.spin_until(lambda: g.node.count_publishers("/safety/status") > 0, 30.0)
             assert g.spin_until(
@@ -113,6 +130,56 @@ def test_a_command_the_rig_rejects_fails_the_sweep_with_the_reason(tmp_path: Pat
         # its first command reached the recorder (here: this test), and its last ran it down
         sent = sorted(m.sequence for m in commands + surfaces)
         assert sent == list(range(1, len(sent) + 1)) and commands[-1].airspeed_setpoint == 0.0
+    finally:
+        sweep.stop()
+        sim.stop()
+
+
+def test_the_sweep_waits_for_its_recorder_to_take_the_rig_topics_it_reads(tmp_path: Path) -> None:
+    """wait_for_recorder: a recorder matched on the sweep's own topics but not subscribed to the
+    rig's (the R30A channel, the tunnel and wing states) holds the sweep back; once it subscribes,
+    the sweep begins, so that the bag holds what the sweep judged."""
+    from rollwing_msgs.msg import (
+        R30ABlock,
+        R30AChannel,
+        SurfaceCommand,
+        SweepResult,
+        SweepStatus,
+        TunnelCommand,
+        TunnelState,
+        WingState,
+    )
+
+    from rollwing_ros.ros import qos
+
+    domain = fresh_domain_id()
+    me = {"wait_for_recorder": f"test_graph_{domain}"}
+    sim, sweep = _run_sweep(tmp_path, domain, me, **{"safety.command_timeout": 0.0})
+    try:
+        with Graph(domain) as g:
+            status = g.collect(SweepStatus, "/sweep/status", qos.STATUS)
+            commands = g.collect(TunnelCommand, "/tunnel/command", qos.RELIABLE)
+            g.collect(SweepResult, "/sweep/result", qos.LATCHED)
+            surfaces = g.collect(SurfaceCommand, "/surfaces/command", qos.RELIABLE)
+            sweep.start()
+            # the sweep is up and matched on its topics, the rig answers: it still waits
+            assert g.spin_until(lambda: g.node.count_publishers("/sweep/status") > 0, 30.0)
+            assert g.spin_until(lambda: g.node.count_publishers("/safety/status") > 0, 30.0)
+            assert g.spin_until(lambda: "taking commands" in sim.log(), 30.0), sim.log()
+            g.spin_for(3.0)
+            assert not status and not commands and not surfaces, (status, sweep.log())
+            for msg_type, topic in (
+                (R30AChannel, "/r30a"),
+                (R30ABlock, "/r30a/block"),
+                (TunnelState, "/tunnel/state"),
+                (WingState, "/wing/state"),
+            ):
+                g.collect(msg_type, topic)
+            assert g.spin_until(lambda: bool(status) and bool(commands), 30.0), sweep.log()
+            # (from its first command on: the surfaces, then the first point's airspeed)
+            assert g.spin_until(lambda: bool(surfaces), 5.0)
+            assert min(m.sequence for m in commands + surfaces) == 1
+            assert commands[0].airspeed_setpoint == 8.0
     finally:
         sweep.stop()
         sim.stop()
