@@ -6,8 +6,7 @@ Starts the sim node (owning the clock, as fast as it can), the recorder and the 
 as separate processes on a private ROS domain (rollwing_ros.ros.experiment), runs the ramp
 profile, stops everything cleanly, and runs the comparison on the bag (rollwing_ros.analysis).
 Leaves bags/<name>/ (metadata.yaml, <name>_0.mcap) with comparison.png/.md/.json. A progress line
-shows the phase, the airspeed and the roll rate. If any process fails, the others are stopped and
-the failure is reported with its log.
+shows phase, airspeed and roll rate. A process that fails stops the others, reported with its log.
 """
 
 from __future__ import annotations
@@ -18,11 +17,9 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-from rollwing_ros.analysis.report import analyse, headline, write
 from rollwing_ros.ros.experiment import ExperimentFailed, run, sim_parameters
 from rollwing_ros.ros.launch import parse_assignments
 from rollwing_ros.sweep.profile import ProfileError, load_profile, shipped_profiles
-from rollwing_ros.validation import paper
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -105,7 +102,10 @@ def main(argv: list[str] | None = None) -> int:
     except ExperimentFailed as err:
         print(f"\nexperiment failed: {err}", file=sys.stderr)
         return 1
-    print(f"bag {bag} recorded in {time.monotonic() - t0:.1f} s")
+    print(f"bag {bag} recorded in {time.monotonic() - t0:.1f} s", flush=True)  # (campaign: next)
+    from rollwing_ros.analysis.report import analyse, headline, write  # (preloaded meanwhile)
+    from rollwing_ros.validation import paper
+
     res = analyse(str(bag), 1.0, paper.EXPERIMENT)
     write([res], bag)
     print(f"figure {bag / 'comparison.png'} (.svg); tables {bag / 'comparison.md'}")

@@ -37,10 +37,6 @@ def read(out: Path) -> dict:
     return json.loads((out / "campaign.json").read_text())
 
 
-def overlapped(runs: list[dict]) -> bool:
-    return max(r["started"] for r in runs) < min(r["ended"] for r in runs)
-
-
 def test_runs_in_parallel_one_summary_and_a_failed_run_stops_nothing(tmp_path: Path) -> None:
     f = matrix(tmp_path, "  - {name: broken, profile: q0.yaml, sim: {no_such_parameter: 1.0}}\n")
     out = tmp_path / "out"
@@ -60,6 +56,23 @@ def test_runs_in_parallel_one_summary_and_a_failed_run_stops_nothing(tmp_path: P
     assert (out / "fig16_flexible.png").stat().st_size > 10_000
     assert (out / "fig17_rigid.svg").exists()
     assert "| broken |" in (out / "campaign.md").read_text()
+
+
+def test_one_worker_starts_the_next_run_while_a_run_draws_its_comparison(tmp_path: Path) -> None:
+    """--workers 1 bounds the runs recording at once: the next run starts once a run's log says
+    its recording is over, while that run still draws its comparison (not after it)."""
+    import re
+
+    out = tmp_path / "out"
+    rc = campaign.main(["--matrix", str(matrix(tmp_path)), "--workers", "1", "--out", str(out)])
+    assert rc == 0
+    q0, q1 = read(out)["runs"]  # (started and ended: epoch s)
+    assert (q0["name"], q1["name"]) == ("q0", "q1") and q0["status"] == q1["status"] == "ok"
+    said = re.search(r" recorded in ([\d.]+) s", (out / "q0.log").read_text())
+    assert said is not None
+    # q1 started after q0 had recorded (q0's own count starts after its imports: later still)
+    assert q1["started"] > q0["started"] + float(said.group(1))
+    assert q1["started"] < q0["ended"], "q1 waited for q0's comparison"
 
 
 def test_the_same_campaign_as_tasks_on_a_dask_cluster_of_two_workers(tmp_path: Path) -> None:

@@ -3,7 +3,6 @@ curves, with the paper's printed speeds when given."""
 
 from __future__ import annotations
 
-import threading
 from pathlib import Path
 from typing import Any
 
@@ -17,15 +16,6 @@ def _load_plotting() -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot
-
-
-def load_plotting_in_background() -> threading.Thread:
-    """Import the plotting library (about 1.8 s of CPU, most of a figure's time) in a daemon
-    thread: the experiment starts it while the run records, on CPU the twin leaves spare, so that
-    the figure after the run does not wait for it (:func:`draw` imports it again, at no cost)."""
-    thread = threading.Thread(target=_load_plotting, name="load-plotting", daemon=True)
-    thread.start()
-    return thread
 
 
 def draw(results: list[dict[str, Any]], path: Path) -> None:

@@ -2,7 +2,9 @@
 distributed cluster (``--scheduler ADDRESS``), each run on its own ROS domain.
 
 Locally each run is a process tree of its own (rollwing_ros.matrix.runner), started from a
-thread of a pool. On a cluster each run is a task that starts the same process tree on its
+thread of a pool. ``workers`` bounds the runs recording at once: a run whose log says its
+recording is over (it draws its comparison, a few seconds of one core) no longer counts, so the
+next run starts up beside it. On a cluster each run is a task that starts the same process tree on its
 worker, so a worker needs this package installed (and its interfaces built) and runs one task
 at a time (a run takes two cores: give workers one thread each). Bags stay where each worker
 wrote them (the same --out path on the worker's machine); the results come back to the client,
@@ -25,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from rollwing_ros.matrix.progress import CampaignProgress
-from rollwing_ros.matrix.runner import run_experiment
+from rollwing_ros.matrix.runner import recorded, run_experiment
 from rollwing_ros.matrix.spec import Matrix, Run
 
 #: Seconds to wait for a Dask scheduler to answer.
@@ -60,13 +62,17 @@ def run_local(
     progress = CampaignProgress([r.name for r in runs])
     results: dict[str, dict[str, Any]] = {}
     doms = dict(zip((r.name for r in runs), domains(len(runs)), strict=True))
-    with ThreadPoolExecutor(max_workers=workers) as pool:
+    with ThreadPoolExecutor(max_workers=max(1, len(runs))) as pool:
         pending: dict[Any, Run] = {}
         queue = list(runs)
 
+        def recording() -> int:
+            return sum(not recorded(out / f"{r.name}.log") for r in pending.values())
+
         def submit() -> None:
-            while queue and len(pending) < workers:
+            while queue and recording() < workers:
                 r = queue.pop(0)
+                (out / f"{r.name}.log").unlink(missing_ok=True)  # (an older campaign's)
                 progress.start(r.name, time.monotonic(), out / f"{r.name}.log")
                 f = pool.submit(
                     run_experiment, r.name, r.experiment_args(), str(out), doms[r.name], timeout

@@ -118,6 +118,16 @@ def tail(path: str | Path, size: int = 4096) -> str:
         return ""
 
 
+#: What a run's log says once its recording is over (the experiment's line; its comparison and
+#: figure follow).
+RECORDED = " recorded in "
+
+
+def recorded(log: str | Path) -> bool:
+    """Whether a run's log says its recording is over."""
+    return RECORDED in tail(log)
+
+
 def points_done(log: str | Path) -> tuple[int, int] | None:
     """(points done, points) from a run's progress line in its log, or None before the first."""
     text = tail(log, 1024)

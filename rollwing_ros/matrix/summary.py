@@ -64,6 +64,8 @@ def row(res: dict[str, Any]) -> dict[str, Any]:
             "points": len(comp.get("points", [])),
             "paper": comp.get("paper"),
             "wall_s": res["wall_s"],
+            "started": res.get("started"),
+            "ended": res.get("ended"),
             "status": status,
             "bag": res["bag"],
             "host": res.get("host", ""),

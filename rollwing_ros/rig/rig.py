@@ -33,6 +33,7 @@ from rollwing_ros.aeroelastic.rom import ReducedOrderStepper
 from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
 from rollwing_ros.aeroelastic.stepping import FullOrderStepper
 from rollwing_ros.rig import loop as rl
+from rollwing_ros.rig.commands import CommandRejected
 from rollwing_ros.rig.inertia import InertiaModel
 from rollwing_ros.rig.r30a import R30ABatch, R30AChannel
 from rollwing_ros.rig.tunnel import TunnelModel
@@ -58,10 +59,6 @@ _STATE_SLOTS = {
     "friction_moment": rl.M_FRIC,
     "twist_moment": rl.M_TWIST,
 }
-
-
-class CommandRejected(ValueError):
-    """A command the rig refuses; the message is the reason (logged and counted by the node)."""
 
 
 @dataclass(frozen=True)

@@ -20,10 +20,9 @@ from typing import Any
 from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.qos import QoSProfile
 
-from rollwing_ros.analysis.figure import load_plotting_in_background
+from rollwing_ros.analysis.preload import ANALYSIS, preload
 from rollwing_ros.config.params_file import read_params_file
 from rollwing_ros.ros import qos, rig_params
-from rollwing_ros.ros.bridge import bridge_spec, layout_path
 from rollwing_ros.ros.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.launch import NodeProcess, NodeSpec, parse_assignments, stop_together
 from rollwing_ros.ros.recorder import recorded_count
@@ -144,6 +143,9 @@ def run(
             log_path=str(logs / "gearing.log"),
         )
     if live_port is not None:
+        from rollwing_ros.ros.bridge import bridge_spec, layout_path  # (foxglove: only if asked)
+
+        live_note = f"live: Foxglove on ws://127.0.0.1:{live_port} ({layout_path()})"
         procs["Foxglove bridge"] = NodeProcess(
             bridge_spec(port=live_port),
             domain_id=domain,
@@ -171,10 +173,13 @@ def run(
             # the sweep comes up beside them (its imports take seconds): it sends nothing
             # before the recorder has matched its topics and the rig takes commands
             sweep.start()
+        # the comparison's modules while the processes start (not before: the twin would start
+        # later by their import)
+        preload(*ANALYSIS)
         if "Foxglove bridge" in procs:
             procs["Foxglove bridge"].start()
             if not quiet:
-                print(f"live: Foxglove on ws://127.0.0.1:{live_port} ({layout_path()})")
+                print(live_note)
         with Graph(domain) as g:
             # the client of the twin's parameters now: its discovery runs while the others start
             g.parameter_client("rollwing_sim")
@@ -219,7 +224,7 @@ def run(
                     f" s: {start_stage(g)}"
                 )
             set_time_scale(g, 0.0)
-            load_plotting_in_background()  # (for the figure after the run)
+            preload("matplotlib.pyplot")  # (for the figure after the run)
             last = ""
             progress = Progress(total=len(prof.points()))
             while not results:

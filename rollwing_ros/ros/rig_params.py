@@ -10,18 +10,20 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rollwing_ros.aero.lattice import MAX_EFFECTIVENESS
 from rollwing_ros.aeroelastic.config import ConfigError, RigConfig
-from rollwing_ros.rig.rig import CommandRejected
-from rollwing_ros.rig.safety import Interlock
+from rollwing_ros.rig.commands import CommandRejected
 from rollwing_ros.rig.twin_config import TwinConfig
 from rollwing_ros.ros.node_params import NodeParam
 
+if TYPE_CHECKING:
+    from rollwing_ros.rig.safety import Interlock
+
 #: How a run-time change of a parameter reaches the running rig, through its interlock (which
 #: validates it and raises CommandRejected with the reason).
-Apply = Callable[[Interlock, Any], None]
+Apply = Callable[["Interlock", Any], None]
 
 
 @dataclass(frozen=True)
