@@ -224,3 +224,21 @@ def test_a_bad_params_file_is_refused_before_anything_starts(
     err = capsys.readouterr().err
     assert message in err and str(f) in err and "Traceback" not in err
     assert not any(tmp_path.glob("*/metadata.yaml"))
+
+
+def test_the_start_stage_names_what_the_start_still_waits_for(tmp_path: Path) -> None:
+    """A run whose sweep does not begin fails with what it still waits for (start_stage): on an
+    empty domain the twin; with a twin up and no recorder, the recorder."""
+    from rollwing_ros.ros.experiment import start_stage, twin
+    from rollwing_ros.ros.graph import Graph, fresh_domain_id
+    from rollwing_ros.ros.launch import NodeProcess
+
+    domain = fresh_domain_id()
+    with Graph(domain) as g:
+        assert start_stage(g) == "the twin has not come up (nothing publishes /r30a)"
+        sim = NodeProcess(twin(), domain_id=domain, log_path=str(tmp_path / "sim.log")).start()
+        try:
+            assert g.spin_until(lambda: g.node.count_publishers("/r30a") > 0, 30.0), sim.log()
+            assert start_stage(g) == "the recorder has not subscribed to the twin's topics"
+        finally:
+            sim.stop()

@@ -79,21 +79,26 @@ def _run_sweep(
     return sim_p.start(), sweep
 
 
+def subscribe_as_recorder(g: Graph) -> None:
+    """Subscribe ``g`` to the rig's topics the sweep reads, as a recorder does (wait_for_recorder
+    waits for them)."""
+    from rollwing_msgs.msg import R30ABlock, R30AChannel, TunnelState, WingState
+
+    for msg_type, topic in (
+        (R30AChannel, "/r30a"),
+        (R30ABlock, "/r30a/block"),
+        (TunnelState, "/tunnel/state"),
+        (WingState, "/wing/state"),
+    ):
+        g.collect(msg_type, topic)
+
+
 def test_a_command_the_rig_rejects_fails_the_sweep_with_the_reason(tmp_path: Path) -> None:
     """Another controller holds the tunnel: the sweep's claim is refused, it says why in a
     'failed' status and exits 1 (it does not sweep on unheard). The sweep waits for this test's
     node as its recorder, so its first status (and everything after) reaches the test: the
     node subscribes to the rig's topics the sweep reads, as a recorder does."""
-    from rollwing_msgs.msg import (
-        R30ABlock,
-        R30AChannel,
-        SurfaceCommand,
-        SweepResult,
-        SweepStatus,
-        TunnelCommand,
-        TunnelState,
-        WingState,
-    )
+    from rollwing_msgs.msg import SurfaceCommand, SweepResult, SweepStatus, TunnelCommand
     from rollwing_msgs.srv import ClaimControl
 
     from rollwing_ros.ros import qos
@@ -107,13 +112,7 @@ def test_a_command_the_rig_rejects_fails_the_sweep_with_the_reason(tmp_path: Pat
             commands = g.collect(TunnelCommand, "/tunnel/command", qos.RELIABLE)
             g.collect(SweepResult, "/sweep/result", qos.LATCHED)
             surfaces = g.collect(SurfaceCommand, "/surfaces/command", qos.RELIABLE)
-            for msg_type, topic in (
-                (R30AChannel, "/r30a"),
-                (R30ABlock, "/r30a/block"),
-                (TunnelState, "/tunnel/state"),
-                (WingState, "/wing/state"),
-            ):
-                g.collect(msg_type, topic)
+            subscribe_as_recorder(g)
             claim = ClaimControl.Request(controller="operator", tunnel=True, lease=600.0)
             assert g.spin_until(lambda: g.node.count_publishers("/safety/status") > 0, 30.0)
             assert g.spin_until(
@@ -139,16 +138,7 @@ def test_the_sweep_waits_for_its_recorder_to_take_the_rig_topics_it_reads(tmp_pa
     """wait_for_recorder: a recorder matched on the sweep's own topics but not subscribed to the
     rig's (the R30A channel, the tunnel and wing states) holds the sweep back; once it subscribes,
     the sweep begins, so that the bag holds what the sweep judged."""
-    from rollwing_msgs.msg import (
-        R30ABlock,
-        R30AChannel,
-        SurfaceCommand,
-        SweepResult,
-        SweepStatus,
-        TunnelCommand,
-        TunnelState,
-        WingState,
-    )
+    from rollwing_msgs.msg import SurfaceCommand, SweepResult, SweepStatus, TunnelCommand
 
     from rollwing_ros.ros import qos
 
@@ -168,13 +158,7 @@ def test_the_sweep_waits_for_its_recorder_to_take_the_rig_topics_it_reads(tmp_pa
             assert g.spin_until(lambda: "taking commands" in sim.log(), 30.0), sim.log()
             g.spin_for(3.0)
             assert not status and not commands and not surfaces, (status, sweep.log())
-            for msg_type, topic in (
-                (R30AChannel, "/r30a"),
-                (R30ABlock, "/r30a/block"),
-                (TunnelState, "/tunnel/state"),
-                (WingState, "/wing/state"),
-            ):
-                g.collect(msg_type, topic)
+            subscribe_as_recorder(g)
             assert g.spin_until(lambda: bool(status) and bool(commands), 30.0), sweep.log()
             # (from its first command on: the surfaces, then the first point's airspeed)
             assert g.spin_until(lambda: bool(surfaces), 5.0)
