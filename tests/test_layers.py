@@ -80,6 +80,21 @@ def test_every_folder_is_a_documented_package() -> None:
             assert d.name in LAYERS, f"{d.name} is not placed in LAYERS"
 
 
+def test_the_bag_tools_start_without_the_rig_model() -> None:
+    """The bag tools read the twin's state columns by the fields of interfaces/rig_states.py,
+    which must not pull in the rig's model (numba, scipy: seconds of start-up for a bag tool)."""
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, rollwing_ros.bag.__main__, rollwing_ros.bag.columns; print(sorted(m for m in "
+        "sys.modules if m.split('.')[0] in ('numba', 'scipy', 'matplotlib')))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]", out.stdout
+
+
 def test_the_sweep_controller_starts_without_the_compiler() -> None:
     """The sweep node reads the rig's configuration (its plan checks) but runs no kernel: it must
     not load numba (half a second of its start-up, on the experiment's critical path). The

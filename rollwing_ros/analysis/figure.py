@@ -9,18 +9,12 @@ from typing import Any
 import numpy as np
 
 from rollwing_ros.analysis.model_curves import fixed_curves, model_curves
-
-
-def _load_plotting() -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot
+from rollwing_ros.analysis.preload import load_plotting
 
 
 def draw(results: list[dict[str, Any]], path: Path) -> None:
     """The figure at ``path`` (PNG) and beside it as SVG (same name, ``.svg``)."""
-    _load_plotting()
+    load_plotting()
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7.5, 4.8))

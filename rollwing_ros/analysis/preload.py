@@ -19,20 +19,27 @@ import threading
 ANALYSIS = ("rollwing_ros.analysis.report", "rollwing_ros.validation.paper")
 
 
-def _import(modules: tuple[str, ...]) -> None:
-    for name in modules:
-        try:
-            if name == "matplotlib.pyplot":
-                import matplotlib
+def load_plotting() -> None:
+    """matplotlib with its file backend (Agg; no display needed), pyplot imported."""
+    import matplotlib
 
-                matplotlib.use("Agg")
+    matplotlib.use("Agg")
+    import matplotlib.pyplot
+
+
+def _import(modules: tuple[str, ...], plotting: bool) -> None:
+    try:
+        for name in modules:
             importlib.import_module(name)
-        except Exception:  # (the user of the module reports it with its own error)
-            return
+        if plotting:
+            load_plotting()
+    except Exception:  # (the user of the module reports it with its own error)
+        return
 
 
-def preload(*modules: str) -> threading.Thread:
-    """Import ``modules`` in this order in a daemon thread (started); returns it."""
-    thread = threading.Thread(target=_import, args=(modules,), name="preload", daemon=True)
+def preload(*modules: str, plotting: bool = False) -> threading.Thread:
+    """Import ``modules`` in this order, then (``plotting``) the plotting library, in a daemon
+    thread (started); returns it."""
+    thread = threading.Thread(target=_import, args=(modules, plotting), name="preload", daemon=True)
     thread.start()
     return thread

@@ -1,13 +1,14 @@
 """What /tunnel/state and /wing/state carry of a rig state (rollwing_ros.rig.rig.RigState), in
 their fields' order: the twin publishes these values (rollwing_ros.ros.sim_node), a shadow replay
 records them as columns (rollwing_ros.shadow_replay.run), and bags are read for these fields
-(rollwing_ros.bag.columns). Roll quantities in REP 103 (positive right wing down)."""
+(rollwing_ros.bag.columns). Roll quantities in REP 103 (positive right wing down). It imports no
+rig model (rollwing_ros.rig.signs), so that the bag tools start without the kernels."""
 
 from __future__ import annotations
 
 from typing import Any
 
-from rollwing_ros.rig.rig import Rig
+from rollwing_ros.rig.signs import rep103_roll
 
 #: rollwing_msgs/TunnelState after its header.
 TUNNEL_FIELDS = ("airspeed", "airspeed_setpoint", "dynamic_pressure", "air_density")
@@ -35,7 +36,7 @@ def tunnel_values(s: Any, air_density: float) -> tuple[float, float, float, floa
 
 def wing_values(s: Any) -> tuple[Any, ...]:
     """WING_FIELDS of rig state ``s`` (the paper's roll sign turned to REP 103)."""
-    rep = Rig.rep103_roll
+    rep = rep103_roll
     return (
         rep(s.roll_angle),
         rep(s.roll_rate),

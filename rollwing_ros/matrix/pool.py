@@ -4,9 +4,9 @@ distributed cluster (``--scheduler ADDRESS``), each run on its own ROS domain.
 Locally each run is a process tree of its own (rollwing_ros.matrix.runner), started from a
 thread of a pool. ``workers`` bounds the runs recording at once: a run whose log says its
 recording is over (it draws its comparison, a few seconds of one core) no longer counts, so the
-next run starts up beside it. On a cluster each run is a task that starts the same process tree on its
-worker, so a worker needs this package installed (and its interfaces built) and runs one task
-at a time (a run takes two cores: give workers one thread each). Bags stay where each worker
+next run starts up beside it. On a cluster each run is a task that starts the same process tree
+on its worker, so a worker needs this package installed (and its interfaces built) and runs one
+task at a time (a run takes two cores: give workers one thread each). Bags stay where each worker
 wrote them (the same --out path on the worker's machine); the results come back to the client,
 which writes the summary. A run that fails is reported with its cause; the others go on.
 

@@ -15,15 +15,15 @@ Per step, with q = rho U^2 c^3 and the stepper's moments affine in (alpha', p_ba
     cannot relieve the twist) the twin stops the aeroelastic update, holds its state and reports
     DIVERGED until lambda falls back below 98 % of it.
 
-Signs: the state here is in the paper's frame (p > 0 raises the right wing); :meth:`Rig.rep103_roll`
-gives the REP 103 roll (positive right wing down) that the R30A sees and ROS publishes.
+Signs: the state here is in the paper's frame (p > 0 raises the right wing);
+:func:`rollwing_ros.rig.signs.rep103_roll` (also ``Rig.rep103_roll``) gives the REP 103 roll
+(positive right wing down) that the R30A sees and ROS publishes.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
-from typing import Any
 
 import numpy as np
 
@@ -36,6 +36,7 @@ from rollwing_ros.rig import loop as rl
 from rollwing_ros.rig.commands import CommandRejected
 from rollwing_ros.rig.inertia import InertiaModel
 from rollwing_ros.rig.r30a import R30ABatch, R30AChannel
+from rollwing_ros.rig.signs import rep103_roll
 from rollwing_ros.rig.tunnel import TunnelModel
 from rollwing_ros.rig.twin_config import TwinConfig
 
@@ -249,10 +250,7 @@ class Rig:
         self.twin = replace(self.twin, max_deflection=float(limit))
 
     # ---------------------------------------------------------------- state
-    @staticmethod
-    def rep103_roll(value: Any) -> Any:
-        """Paper-frame roll quantity (p > 0 raises the right wing) in REP 103 (right wing down)."""
-        return -value
+    rep103_roll = staticmethod(rep103_roll)
 
     @property
     def time(self) -> float:

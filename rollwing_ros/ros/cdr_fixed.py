@@ -9,8 +9,9 @@ writes it): after the 4-byte encapsulation header, the stamp's sec (int32) and n
 the frame_id as a uint32 length (with its NUL) and its bytes, then each field aligned to its own
 size counted from the end of the encapsulation header. That layout is the one the bag readers
 decode flat streams with (rollwing_ros.bag.flat_cdr: ``message_fields`` of the message's
-definition, ``layout``); :class:`FixedCdr` writes it, alignment padding as zeros. tests/ros/test_cdr_fixed.py holds it to rclpy's own serialisation and deserialises its
-bytes with rclpy.
+definition, ``layout``); :class:`FixedCdr` writes it, alignment padding as zeros.
+tests/ros/test_cdr_fixed.py holds it to rclpy's own serialisation and deserialises its bytes with
+rclpy.
 """
 
 from __future__ import annotations

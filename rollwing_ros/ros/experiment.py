@@ -25,6 +25,8 @@ from rollwing_ros.config.params_file import read_params_file
 from rollwing_ros.ros import qos, rig_params
 from rollwing_ros.ros.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.launch import NodeProcess, NodeSpec, parse_assignments, stop_together
+from rollwing_ros.ros.recorded import subscribes
+from rollwing_ros.ros.recorder import NODE_NAME as RECORDER
 from rollwing_ros.ros.recorder import recorded_count
 from rollwing_ros.ros.supervision import supervised_env
 from rollwing_ros.sweep.plan import require_runnable, rig_limits
@@ -123,7 +125,7 @@ def run(
             parameters={
                 # a user's file by its absolute path: the child's working directory may differ
                 "profile": str(profile_file.resolve()),
-                "wait_for_recorder": "rollwing_recorder",
+                "wait_for_recorder": RECORDER,
                 **({"rig_config": config} if config else {}),
             },
         ),
@@ -136,7 +138,7 @@ def run(
         procs["gearing node"] = NodeProcess(
             NodeSpec(
                 "rollwing_ros.gearing_node",
-                parameters={"wait_for_recorder": "rollwing_recorder", **gearing},
+                parameters={"wait_for_recorder": RECORDER, **gearing},
             ),
             domain_id=domain,
             env=supervised_env(),
@@ -224,7 +226,7 @@ def run(
                     f" s: {start_stage(g)}"
                 )
             set_time_scale(g, 0.0)
-            preload("matplotlib.pyplot")  # (for the figure after the run)
+            preload(plotting=True)  # (for the figure after the run)
             last = ""
             progress = Progress(total=len(prof.points()))
             while not results:
@@ -260,10 +262,7 @@ TWIN_TOPICS = ("/r30a", "/r30a/block", "/tunnel/state")
 
 def recorder_subscribed(g: Graph, topics: tuple[str, ...]) -> bool:
     """The recorder subscribes to each of ``topics`` (as this graph sees it)."""
-    return all(
-        any(i.node_name == "rollwing_recorder" for i in g.node.get_subscriptions_info_by_topic(t))
-        for t in topics
-    )
+    return all(subscribes(g.node, t, RECORDER) for t in topics)
 
 
 def start_stage(g: Graph) -> str:

@@ -14,6 +14,11 @@ from collections.abc import Iterable
 from typing import Any
 
 
+def subscribes(node: Any, topic: str, name: str) -> bool:
+    """Whether the node ``name`` has a subscription on ``topic`` (as ``node`` sees the graph)."""
+    return any(s.node_name == name for s in node.get_subscriptions_info_by_topic(topic))
+
+
 def recorder_matched(node: Any, publishers: Iterable[Any], recorder: str) -> bool:
     """True when ``recorder`` (a node name; empty: no wait) has a subscription on the topic of
     each publisher and each publisher matches every subscription on its topic."""
@@ -34,8 +39,6 @@ def recorder_reads(node: Any, topics: Iterable[str], recorder: str) -> bool:
     if not recorder:
         return True
     for topic in topics:
-        if node.count_publishers(topic) == 0:
-            continue
-        if not any(s.node_name == recorder for s in node.get_subscriptions_info_by_topic(topic)):
+        if node.count_publishers(topic) > 0 and not subscribes(node, topic, recorder):
             return False
     return True

@@ -48,6 +48,8 @@ from rollwing_ros.ros.qos import matching_qos, offered_profiles
 from rollwing_ros.ros.security import check_security
 from rollwing_ros.ros.supervision import ParentWatch
 
+#: The recorder's node name (what a node's wait_for_recorder names).
+NODE_NAME = "rollwing_recorder"
 #: Not recorded unless asked for: ROS housekeeping, and flow-control credits (rollwing_ros.ros.flow).
 EXCLUDED = {"/parameter_events", "/rosout", "/flow/credit"}
 
@@ -198,11 +200,11 @@ def record(
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
-    refused = check_security("rollwing_recorder")
+    refused = check_security(NODE_NAME)
     if refused is not None:
         return refused
     rclpy.init(args=["recorder", *(ros_args or [])], signal_handler_options=SignalHandlerOptions.NO)
-    node = rclpy.create_node("rollwing_recorder")
+    node = rclpy.create_node(NODE_NAME)
     try:
         writer = BagWriter(
             output,

@@ -32,7 +32,7 @@ def test_preload_imports_in_a_thread_and_leaves_a_failure_to_the_user() -> None:
         "import sys\n"
         "from rollwing_ros.analysis.preload import ANALYSIS, preload\n"
         "assert 'rollwing_ros.analysis.report' not in sys.modules\n"
-        "t = preload(*ANALYSIS, 'matplotlib.pyplot'); t.join(120)\n"
+        "t = preload(*ANALYSIS, plotting=True); t.join(120)\n"
         "import matplotlib\n"
         "print(all(m in sys.modules for m in ANALYSIS), matplotlib.get_backend().lower())\n"
         "t = preload('no_such_module_anywhere', 'json'); t.join(10)\n"
