@@ -41,9 +41,11 @@ QOS = QoSProfile(depth=1000, reliability=QoSReliabilityPolicy.RELIABLE)
 R30A_TOPICS = ("/r30a", "/r30a/block")
 #: The most messages the window may hold (half the reliable history depth of the sensor streams).
 MAX_WINDOW_MESSAGES = 1000
-#: Wall seconds between two credits of a reader while its progress advances (a window of a
-#: second of sim time lasts 20 ms of wall time at 50 times real time: four credits).
-CREDIT_PERIOD = 0.005
+#: Wall seconds between two credits of a reader while its progress advances. A window of a second
+#: of sim time lasts 10 ms of wall time at 100 times real time: five credits. At 5 ms the twin
+#: waited twice as long for its readers in the main job and recorded about 10 % slower
+#: (docs/benchmarks/bench_main_job.txt); a credit costs each side tens of microseconds.
+CREDIT_PERIOD = 0.002
 
 
 def newest_stamp_ns(topic: str, data: bytes) -> int | None:

@@ -432,8 +432,10 @@ class SweepNode(Node):
         self.pub_status.publish(st)
 
 
-#: Wall seconds between two looks at the channel (a take costs microseconds when nothing came).
-POLL_PERIOD = 0.005
+#: Wall seconds between two looks at the channel (a take costs microseconds when nothing came);
+#: no longer than the credit period (rollwing_ros.ros.flow.CREDIT_PERIOD), since the sweep sends
+#: its credit as it takes samples.
+POLL_PERIOD = 0.002
 #: Wall seconds between two spins of the executor (the rig's safety status, service responses,
 #: the failed status's timer): building its wait set costs about a millisecond.
 SPIN_PERIOD = 0.02

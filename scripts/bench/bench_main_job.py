@@ -120,16 +120,19 @@ def main() -> None:
     )
     ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     args = ap.parse_args()
+    if args.repeats < 0 or any(w < 1 for w in args.workers):
+        ap.error("--repeats must be >= 0 and --workers >= 1")
     with tempfile.TemporaryDirectory() as d:
         runs = [main_job(args.profile, Path(d), k, args.sim_param) for k in range(args.repeats)]
-        figure(
-            f"main job, {args.repeats} runs: recorded in "
-            + Stats([r["recorded"] for r in runs]).spread(" s", ".1f", n=False)
-            + "; sim-to-wall while recording "
-            + Stats([r["ratio"] for r in runs]).spread("x", ".1f", n=False)
-            + "; whole command "
-            + Stats([r["wall"] for r in runs]).spread(" s", ".1f", n=False)
-        )
+        if runs:
+            figure(
+                f"main job, {args.repeats} runs: recorded in "
+                + Stats([r["recorded"] for r in runs]).spread(" s", ".1f", n=False)
+                + "; sim-to-wall while recording "
+                + Stats([r["ratio"] for r in runs]).spread("x", ".1f", n=False)
+                + "; whole command "
+                + Stats([r["wall"] for r in runs]).spread(" s", ".1f", n=False)
+            )
         if args.campaign:
             for w in args.workers:
                 campaign(Path(d), w)

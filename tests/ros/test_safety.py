@@ -99,7 +99,7 @@ def test_a_killed_controller_leaves_the_tunnel_running_down(tmp_path: Path) -> N
 
 def test_emergency_stop_runs_down_rejects_commands_until_reset(tmp_path: Path) -> None:
     domain = fresh_domain_id()
-    sim = start_sim(tmp_path, domain, **{"safety.estop_deceleration": 1.0})
+    sim = start_sim(tmp_path, domain, **{"safety.estop_deceleration": 2.0})
     try:
         with Graph(domain) as g:
             tunnel, status = watch(g)
@@ -112,11 +112,11 @@ def test_emergency_stop_runs_down_rejects_commands_until_reset(tmp_path: Path) -
                 assert status[-1].tunnel_owner == ""  # an emergency stop ends every claim
                 tunnel.clear()
                 g.spin_for(1.0)
-                # the air does not stop at once: at most 1 m/s per second through the lag
+                # the air does not stop at once: at most 2 m/s per second through the lag
                 speeds = [(header_seconds(m), m.airspeed) for m in tunnel]
                 assert speeds[-1][1] > 5.0 and all(m.airspeed_setpoint == 0.0 for m in tunnel)
                 rate = (speeds[0][1] - speeds[-1][1]) / (speeds[-1][0] - speeds[0][0])
-                assert 0.5 < rate <= 1.0 * 1.05
+                assert 1.0 < rate <= 2.0 * 1.05
                 refused = tool(domain, "--name", "op", "tunnel", "10", "--once")
                 assert refused.returncode == 1 and "emergency stop" in refused.stderr
                 early = tool(domain, "reset")
@@ -126,7 +126,7 @@ def test_emergency_stop_runs_down_rejects_commands_until_reset(tmp_path: Path) -
             finally:
                 held.kill()
             assert tool(domain, "reset").returncode == 0
-            again = holding(domain, "tunnel", "5", "--hold", "5")
+            again = holding(domain, "tunnel", "5", "--hold", "1")
             assert g.spin_until(lambda: tunnel[-1].airspeed_setpoint == 5.0, 20.0)
             assert again.wait(timeout=30) == 0, again.stderr.read() if again.stderr else ""
             assert status[-1].emergency_stops == 1

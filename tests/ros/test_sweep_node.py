@@ -189,7 +189,9 @@ def test_a_command_rejected_mid_run_fails_the_sweep(tmp_path: Path) -> None:
     """The operator lowers the top speed to 9 m/s while the sweep holds 8 m/s: its 10 m/s command
     is rejected and the sweep fails with the rig's reason (exit 1), the tunnel run down."""
     domain = fresh_domain_id()
-    sim, sweep = _run_sweep(tmp_path, domain)
+    # twice real time: the 8 m/s point settles in about 7 s of wall time instead of 13 (time
+    # enough to lower the top speed first on a loaded machine)
+    sim, sweep = _run_sweep(tmp_path, domain, time_scale=2.0)
     try:
         with Graph(domain) as g:
             sweep.start()
