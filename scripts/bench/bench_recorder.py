@@ -105,15 +105,20 @@ def writers(n: int, tmp: Path, repeats: int) -> None:
     raw = [serialize_message(m) for m in msgs]
     runs = itertools.count()
 
-    def write_ours() -> None:
+    def write_ours(log_spacing_ns: int = 1_000_000) -> None:
         with BagWriter(tmp / f"ours{next(runs)}") as w:
             info = w.add_topic(
                 "/r30a", "rollwing_msgs/msg/R30AChannel", [profile_dict("best_effort", "volatile")]
             )
             for i, data in enumerate(raw):
-                w.write(info, data, i * 1_000_000, i * 1_000_000)
+                w.write(info, data, i * log_spacing_ns, i * 1_000_000)
 
+    # log times a millisecond apart (a recorder taking the 1 kHz stream in real time): BagWriter
+    # closes a chunk and rewrites metadata.yaml every 0.5 s of log time (max_chunk_duration: crash safety),
+    # which this run compresses into the writer's own time; 10 us apart (as fast as possible:
+    # about the main job's message rate), the closes are as few as in a recording
     ours = measure(write_ours, repeats).median
+    dense = measure(lambda: write_ours(10_000), repeats).median
 
     from mcap_ros2.writer import Writer as Ros2Writer
 
@@ -147,8 +152,10 @@ def writers(n: int, tmp: Path, repeats: int) -> None:
 
     theirs = measure(write_theirs, repeats).median
     figure(
-        f"writers, {n} R30A messages: BagWriter (raw CDR) median {ours:.3f} s = {n / ours:.0f} msg/s; "
-        f"mcap_ros2 Writer (serialising) median {theirs:.3f} s = {n / theirs:.0f} msg/s; ratio {theirs / ours:.1f}x"
+        f"writers, {n} R30A messages: BagWriter (raw CDR) median {ours:.3f} s = {n / ours:.0f} msg/s "
+        f"with log times 1 ms apart, {dense:.3f} s = {n / dense:.0f} msg/s 10 us apart; "
+        f"mcap_ros2 Writer (serialising) median {theirs:.3f} s = {n / theirs:.0f} msg/s; ratio "
+        f"{theirs / ours:.1f}x (1 ms), {theirs / dense:.1f}x (10 us)"
     )
 
 
