@@ -13,6 +13,8 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 
+from rollwing_ros.ros.discovery import use_fast_discovery
+
 _counter = itertools.count()
 
 
@@ -27,6 +29,7 @@ class Graph:
     def __init__(self, domain_id: int):
         self.domain_id = domain_id
         self.context = rclpy.Context()
+        use_fast_discovery()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node(f"test_graph_{domain_id}", context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)

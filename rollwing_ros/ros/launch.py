@@ -16,6 +16,8 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+from rollwing_ros.ros.discovery import use_fast_discovery
+
 
 def render_value(value: Any) -> str:
     """A parameter value as ``-p name:=VALUE`` needs it (YAML: true/false, numbers, [lists])."""
@@ -87,6 +89,7 @@ def ros_env(domain_id: int | None = None, extra: Mapping[str, str] | None = None
     env = dict(os.environ)
     env.pop("_ROS_WHEELS_BOOTSTRAP_COMPLETE", None)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    use_fast_discovery(env)
     env["PYTHONUNBUFFERED"] = "1"
     if domain_id is not None:
         env["ROS_DOMAIN_ID"] = str(domain_id)
