@@ -8,7 +8,13 @@ import pytest
 from installation import Installation
 
 from rollwing_ros.aero.uvlm import VortexLattice
+from rollwing_ros.ros.discovery import use_fast_discovery
 from rollwing_ros.validation import aero_cases
+
+# The test process's own participants (Graph, and tests that initialise rclpy themselves) use the
+# project's Fast DDS profile as every process of the project does: Fast DDS reads it once, at the
+# process's first participant, whichever test creates that.
+use_fast_discovery()
 
 
 @pytest.fixture(scope="session")
