@@ -67,7 +67,7 @@ from rclpy.signals import SignalHandlerOptions
 from rollwing_ros.interfaces.definitions import DefinitionError, full_definition
 from rollwing_ros.interfaces.qos import Offered, offered
 from rollwing_ros.interfaces.types import message_class
-from rollwing_ros.ros.discovery import use_fast_discovery
+from rollwing_ros.ros.discovery import rclpy_init
 from rollwing_ros.ros.inbox import take_all
 from rollwing_ros.ros.launch import NodeSpec
 from rollwing_ros.ros.qos import matching_qos, offered_profiles
@@ -482,8 +482,7 @@ def ros_node(ros_args: Sequence[str] | None) -> Node:
     """The bridge's node in a context of its own: it publishes nothing (no rosout, no parameter
     services). Raises RCLError or NameValidationException for bad ROS arguments."""
     context = rclpy.Context()
-    use_fast_discovery()
-    rclpy.init(
+    rclpy_init(
         args=[NAME, *(ros_args or [])],
         context=context,
         signal_handler_options=SignalHandlerOptions.NO,

@@ -19,8 +19,9 @@ localhost packets a second per domain (an idle participant: 30 ms of CPU in 8 s,
 
 Fast DDS 2.14 reads the default profile from FASTRTPS_DEFAULT_PROFILES_FILE (not 3.x's
 FASTDDS_DEFAULT_PROFILES_FILE, which it ignores) when a process creates its first participant: so
-every process that initialises rclpy calls :func:`use_fast_discovery` first, and child processes
-inherit it (rollwing_ros.ros.launch.ros_env). A profile file of the user's own is left alone.
+every process initialises rclpy through :func:`rclpy_init`, which sets it first, and child
+processes inherit it (rollwing_ros.ros.launch.ros_env). A profile file of the user's own is left
+alone.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from __future__ import annotations
 import os
 from collections.abc import MutableMapping
 from pathlib import Path
+from typing import Any
 
 #: The variable Fast DDS 2.x reads its default profiles file from.
 PROFILE_ENV = "FASTRTPS_DEFAULT_PROFILES_FILE"
@@ -40,3 +42,11 @@ def use_fast_discovery(env: MutableMapping[str, str] | None = None) -> None:
     a profiles file is set there already. Call it before the process's first rclpy.init."""
     target = os.environ if env is None else env
     target.setdefault(PROFILE_ENV, str(PROFILE))
+
+
+def rclpy_init(**kwargs: Any) -> None:
+    """``rclpy.init(**kwargs)`` with the project's profile set first (:func:`use_fast_discovery`)."""
+    import rclpy
+
+    use_fast_discovery()
+    rclpy.init(**kwargs)

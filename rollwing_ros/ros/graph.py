@@ -13,7 +13,7 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 
-from rollwing_ros.ros.discovery import use_fast_discovery
+from rollwing_ros.ros.discovery import rclpy_init
 
 _counter = itertools.count()
 
@@ -29,8 +29,7 @@ class Graph:
     def __init__(self, domain_id: int):
         self.domain_id = domain_id
         self.context = rclpy.Context()
-        use_fast_discovery()
-        rclpy.init(context=self.context, domain_id=domain_id)
+        rclpy_init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node(f"test_graph_{domain_id}", context=self.context)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)

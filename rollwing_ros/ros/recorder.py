@@ -42,7 +42,7 @@ from rollwing_ros.bag.writer import BagWriter, now_ns
 from rollwing_ros.interfaces.definitions import DefinitionError
 from rollwing_ros.interfaces.qos import offered
 from rollwing_ros.interfaces.types import message_class
-from rollwing_ros.ros.discovery import use_fast_discovery
+from rollwing_ros.ros.discovery import rclpy_init
 from rollwing_ros.ros.flow import R30A_TOPICS, CreditSender
 from rollwing_ros.ros.inbox import take_all
 from rollwing_ros.ros.qos import matching_qos, offered_profiles
@@ -204,8 +204,7 @@ def record(
     refused = check_security(NODE_NAME)
     if refused is not None:
         return refused
-    use_fast_discovery()
-    rclpy.init(args=["recorder", *(ros_args or [])], signal_handler_options=SignalHandlerOptions.NO)
+    rclpy_init(args=["recorder", *(ros_args or [])], signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node(NODE_NAME)
     try:
         writer = BagWriter(

@@ -47,7 +47,7 @@ from rollwing_ros.interfaces.qos import offered, parse_profiles
 from rollwing_ros.interfaces.stamps import ns_to_time
 from rollwing_ros.interfaces.types import message_class
 from rollwing_ros.ros.cdr_batch import R30ACdr
-from rollwing_ros.ros.discovery import use_fast_discovery
+from rollwing_ros.ros.discovery import rclpy_init
 from rollwing_ros.ros.qos import matching_qos
 from rollwing_ros.ros.security import check_security
 
@@ -192,8 +192,7 @@ def play(
     stop = {"flag": False}
     signal.signal(signal.SIGINT, lambda *_: stop.update(flag=True))
     signal.signal(signal.SIGTERM, lambda *_: stop.update(flag=True))
-    use_fast_discovery()
-    rclpy.init(args=["replay", *(ros_args or [])], signal_handler_options=SignalHandlerOptions.NO)
+    rclpy_init(args=["replay", *(ros_args or [])], signal_handler_options=SignalHandlerOptions.NO)
     node = rclpy.create_node("rollwing_replay")
     try:
         selected = set(topics or ())

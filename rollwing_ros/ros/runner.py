@@ -13,7 +13,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
 from rollwing_ros.ros import node_cli
-from rollwing_ros.ros.discovery import use_fast_discovery
+from rollwing_ros.ros.discovery import rclpy_init
 from rollwing_ros.ros.node_cli import NodeCli
 from rollwing_ros.ros.security import check_security
 from rollwing_ros.ros.supervision import ParentWatch
@@ -49,8 +49,7 @@ def run_node(
     refused = check_security(name)
     if refused is not None:
         return refused
-    use_fast_discovery()
-    rclpy.init(args=args)
+    rclpy_init(args=args)
     startup: tuple[type[Exception], ...] = (*errors, ParameterException, NameValidationException)
     try:
         node = make()

@@ -57,7 +57,7 @@ from std_srvs.srv import SetBool
 
 from rollwing_ros.interfaces.stamps import to_time
 from rollwing_ros.ros import qos
-from rollwing_ros.ros.flow import CreditSender
+from rollwing_ros.ros.flow import CREDIT_PERIOD, CreditSender
 from rollwing_ros.ros.inbox import Inbox, R30ASampler
 from rollwing_ros.ros.node_cli import NodeCli
 from rollwing_ros.ros.node_params import NodeParam, declare
@@ -432,10 +432,9 @@ class SweepNode(Node):
         self.pub_status.publish(st)
 
 
-#: Wall seconds between two looks at the channel (a take costs microseconds when nothing came);
-#: no longer than the credit period (rollwing_ros.ros.flow.CREDIT_PERIOD), since the sweep sends
-#: its credit as it takes samples.
-POLL_PERIOD = 0.002
+#: Wall seconds between two looks at the channel (a take costs microseconds when nothing came): the
+#: credit period, since the sweep sends its credit as it takes samples.
+POLL_PERIOD = CREDIT_PERIOD
 #: Wall seconds between two spins of the executor (the rig's safety status, service responses,
 #: the failed status's timer): building its wait set costs about a millisecond.
 SPIN_PERIOD = 0.02

@@ -114,9 +114,9 @@ def writers(n: int, tmp: Path, repeats: int) -> None:
                 w.write(info, data, i * log_spacing_ns, i * 1_000_000)
 
     # log times a millisecond apart (a recorder taking the 1 kHz stream in real time): BagWriter
-    # closes a chunk and rewrites metadata.yaml every 0.5 s of log time (max_chunk_duration: crash safety),
-    # which this run compresses into the writer's own time; 10 us apart (as fast as possible:
-    # about the main job's message rate), the closes are as few as in a recording
+    # closes a chunk and rewrites metadata.yaml every 0.5 s of log time (max_chunk_duration:
+    # crash safety), which this run compresses into the writer's own time; 10 us apart (as fast
+    # as possible: about the main job's message rate), the closes are as few as in a recording
     ours = measure(write_ours, repeats).median
     dense = measure(lambda: write_ours(10_000), repeats).median
 

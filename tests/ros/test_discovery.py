@@ -66,9 +66,9 @@ def _created(p: subprocess.Popen[str]) -> float:
 
 
 def test_fast_dds_reads_the_profile_and_would_say_if_it_could_not(tmp_path: Path) -> None:
-    """Fast DDS 2.14 ignores a whole profile with an element it does not know, and says so on
-    its log (XMLPARSER, on stdout): the project's profile draws no such complaint; the same profile with the
-    element spelled as in Fast DDS 3.x does."""
+    """Fast DDS 2.14 ignores a whole profile with an element it does not know, and says so in its
+    log (XMLPARSER, on stdout): the project's profile draws no such complaint; the same profile
+    with the element spelled as in Fast DDS 3.x does."""
     broken = tmp_path / "broken.xml"
     broken.write_text(
         PROFILE.read_text()
