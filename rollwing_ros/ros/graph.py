@@ -18,9 +18,39 @@ from rollwing_ros.ros.discovery import rclpy_init
 _counter = itertools.count()
 
 
+DOMAINS_VARIABLE = "ROLLWING_DOMAINS"
+"""Environment variable naming the ROS domain ids the project may pick from, as ``A-B``
+(inclusive; default 1-100), so that two suites or campaigns on one machine keep apart."""
+
+DEFAULT_DOMAINS = (1, 100)
+
+
+def domain_range(text: str | None = None) -> tuple[int, int]:
+    """The domain range ``A-B`` from ``text`` (default: the ROLLWING_DOMAINS variable, else 1-100).
+
+    Raises ValueError naming the variable for anything but two integers 0 <= A <= B <= 232 (the
+    ids Fast DDS maps to ports)."""
+    if text is None:
+        text = os.environ.get(DOMAINS_VARIABLE, "")
+    if not text.strip():
+        return DEFAULT_DOMAINS
+    parts = text.strip().split("-")
+    try:
+        lo, hi = (int(parts[0]), int(parts[-1])) if len(parts) in (1, 2) else (-1, -1)
+    except ValueError:
+        lo, hi = -1, -1
+    if not 0 <= lo <= hi <= 232:
+        raise ValueError(
+            f"{DOMAINS_VARIABLE}={text!r}: expected a range A-B of ROS domain ids, 0 <= A <= B <= 232"
+        )
+    return lo, hi
+
+
 def fresh_domain_id() -> int:
-    """A domain id for one test: unique within this pytest process, spread by pid across runs."""
-    return 1 + (os.getpid() * 7 + next(_counter) * 13) % 100
+    """A domain id for one test or run: unique within this process (until the range wraps), spread
+    by pid across processes, within ``domain_range()``."""
+    lo, hi = domain_range()
+    return lo + (os.getpid() * 7 + next(_counter)) % (hi - lo + 1)
 
 
 class Graph:
