@@ -1,6 +1,10 @@
 """A node's own command line, before ``--ros-args``: ``-h/--help`` lists its parameters and
 ``--dump-params FILE`` writes them at their defaults as a ROS 2 params file. Both read the tables
 the node declares from (rollwing_ros.ros.node_params) and return before rclpy is initialised.
+After them, :func:`init_ros` initialises rclpy for every node and tool that takes ``--ros-args``
+(sim, sweep, gearing, recorder, replay): a malformed ``--ros-args`` (``-p NAME`` without
+``:=VALUE``, a missing or broken ``--params-file``) is one line naming what rcl could not parse,
+and exit 2, not rcl's traceback.
 
 The params file is the canonical form that ``ros2 param dump`` writes, dotted names nested::
 
@@ -18,14 +22,19 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+import re
 import sys
+import tempfile
 import textwrap
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any, NoReturn
 
 import yaml
+from rclpy._rclpy_pybind11 import RCLError
 
+from rollwing_ros.ros.discovery import rclpy_init
 from rollwing_ros.ros.node_params import NodeParam
 
 #: A heading and the parameters under it, in the order the node declares them.
@@ -93,6 +102,70 @@ def handle(cli: NodeCli, argv: Sequence[str]) -> int | None:
         )
         return 2
     return 0
+
+
+# ------------------------------------------------------------------ rclpy.init
+#: The source locations rcl appends to its messages (", at /project/src/rcl/arguments.c:352").
+_RCL_LOCATION = re.compile(r",? at /\S+:\d+")
+
+
+def rcl_reason(err: BaseException) -> str:
+    """rcl's message as one line: without rclpy's prefix and rcl's source locations."""
+    text = str(err).removeprefix("failed to initialize rcl: ")
+    text = _RCL_LOCATION.sub("", text)
+    return " ".join(text.split()).rstrip(" ,.")
+
+
+def init_ros(name: str, args: Sequence[str], **kwargs: Any) -> int | None:
+    """``rclpy.init(args=args, **kwargs)`` (through the project's discovery profile); on a
+    command line rcl refuses, print ``name: bad --ros-args: <what rcl said>`` and return 2.
+
+    rcl parses ``--ros-args`` (and reads every ``--params-file``) inside ``rclpy.init``, so this
+    is where ``-p time_scale`` (no ``:=VALUE``), ``--params-file`` without a path, a missing file
+    or a file that is not YAML fail; its message already names the rule or the file. rcl also
+    logs "Failed to parse global arguments" to the standard error itself, a second line: what it
+    writes there during the call is held back, dropped on failure and passed on otherwise.
+    """
+    reason = None
+    with _HeldStderr() as held:
+        try:
+            rclpy_init(args=list(args), **kwargs)
+        except RCLError as err:
+            held.drop()
+            reason = rcl_reason(err)
+    if reason is None:
+        return None
+    print(f"{name}: bad --ros-args: {reason}", file=sys.stderr, flush=True)
+    return 2
+
+
+class _HeldStderr:
+    """File descriptor 2 sent to a temporary file while open (C libraries write there directly);
+    on close the file's bytes go to the real standard error unless dropped."""
+
+    def __init__(self) -> None:
+        self.keep = True
+
+    def drop(self) -> None:
+        self.keep = False
+
+    def __enter__(self) -> _HeldStderr:
+        sys.stderr.flush()
+        self.saved = os.dup(2)
+        self.file = tempfile.TemporaryFile()
+        os.dup2(self.file.fileno(), 2)
+        return self
+
+    def __exit__(self, *_exc: object) -> None:
+        sys.stderr.flush()
+        os.dup2(self.saved, 2)
+        os.close(self.saved)
+        if self.keep:
+            self.file.seek(0)
+            held = self.file.read()
+            if held:
+                os.write(2, held)
+        self.file.close()
 
 
 # ------------------------------------------------------------------ --help

@@ -42,9 +42,9 @@ from rollwing_ros.bag.writer import BagWriter, now_ns
 from rollwing_ros.interfaces.definitions import DefinitionError
 from rollwing_ros.interfaces.qos import offered
 from rollwing_ros.interfaces.types import message_class
-from rollwing_ros.ros.discovery import rclpy_init
 from rollwing_ros.ros.flow import R30A_TOPICS, CreditSender
 from rollwing_ros.ros.inbox import take_all
+from rollwing_ros.ros.node_cli import init_ros
 from rollwing_ros.ros.qos import matching_qos, offered_profiles
 from rollwing_ros.ros.security import check_security
 from rollwing_ros.ros.supervision import ParentWatch
@@ -204,7 +204,11 @@ def record(
     refused = check_security(NODE_NAME)
     if refused is not None:
         return refused
-    rclpy_init(args=["recorder", *(ros_args or [])], signal_handler_options=SignalHandlerOptions.NO)
+    failed = init_ros(
+        NODE_NAME, ["recorder", *(ros_args or [])], signal_handler_options=SignalHandlerOptions.NO
+    )
+    if failed is not None:
+        return failed
     node = rclpy.create_node(NODE_NAME)
     try:
         writer = BagWriter(

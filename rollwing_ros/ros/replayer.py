@@ -47,7 +47,7 @@ from rollwing_ros.interfaces.qos import offered, parse_profiles
 from rollwing_ros.interfaces.stamps import ns_to_time
 from rollwing_ros.interfaces.types import message_class
 from rollwing_ros.ros.cdr_batch import R30ACdr
-from rollwing_ros.ros.discovery import rclpy_init
+from rollwing_ros.ros.node_cli import init_ros
 from rollwing_ros.ros.qos import matching_qos
 from rollwing_ros.ros.security import check_security
 
@@ -192,7 +192,11 @@ def play(
     stop = {"flag": False}
     signal.signal(signal.SIGINT, lambda *_: stop.update(flag=True))
     signal.signal(signal.SIGTERM, lambda *_: stop.update(flag=True))
-    rclpy_init(args=["replay", *(ros_args or [])], signal_handler_options=SignalHandlerOptions.NO)
+    failed = init_ros(
+        "replay", ["replay", *(ros_args or [])], signal_handler_options=SignalHandlerOptions.NO
+    )
+    if failed is not None:
+        return failed
     node = rclpy.create_node("rollwing_replay")
     try:
         selected = set(topics or ())

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import signal
 import sys
 from collections.abc import Callable
+from types import FrameType
 from typing import TypeVar
 
 import rclpy
@@ -11,14 +13,31 @@ from rclpy._rclpy_pybind11 import RCLError
 from rclpy.exceptions import NameValidationException, ParameterException
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from rollwing_ros.ros import node_cli
-from rollwing_ros.ros.discovery import rclpy_init
 from rollwing_ros.ros.node_cli import NodeCli
 from rollwing_ros.ros.security import check_security
 from rollwing_ros.ros.supervision import ParentWatch
 
 N = TypeVar("N", bound=Node)
+
+#: Wall seconds the executor waits at most in one spin of a node without a loop of its own, so that
+#: SIGINT/SIGTERM (handled in Python, below) are seen within this time.
+SIGNAL_POLL = 0.1
+
+
+class _Signalled(KeyboardInterrupt):
+    """SIGINT or SIGTERM arrived (raised by :func:`_on_signal` in the main thread)."""
+
+
+def _on_signal(signum: int, _frame: FrameType | None) -> None:
+    raise _Signalled(signal.Signals(signum).name)
+
+
+def _handle_signals(handler: Callable[[int, FrameType | None], None] | int) -> None:
+    signal.signal(signal.SIGINT, handler)
+    signal.signal(signal.SIGTERM, handler)
 
 
 def run_node(
@@ -36,9 +55,10 @@ def run_node(
     before ``--ros-args`` are served first, without rclpy (rollwing_ros.ros.node_cli).
 
     A configuration error (one of ``errors``, from building the node or from its loop) is printed
-    with the node's name and exits 2; a failure of the node's work (one of ``failures``, raised
-    from a callback) exits 1 with its message. SIGINT/SIGTERM stop cleanly, including when they shut the
-    context down under a publish. A node started by the experiment stops when the experiment is
+    with the node's name and exits 2, as does a malformed ``--ros-args`` (one line,
+    rollwing_ros.ros.node_cli.init_ros); a failure of the node's work (one of ``failures``,
+    raised from a callback) exits 1 with its message. SIGINT/SIGTERM stop cleanly (exit 0): they
+    are handled in this thread, which alone shuts the context down. A node started by the experiment stops when the experiment is
     gone (rollwing_ros.ros.supervision); asking for SROS2, which the wheels cannot give, is said in
     one line (rollwing_ros.ros.security).
     """
@@ -49,7 +69,15 @@ def run_node(
     refused = check_security(name)
     if refused is not None:
         return refused
-    rclpy_init(args=args)
+    # SIGINT and SIGTERM are this thread's to handle, not rclpy's: rclpy's handler shuts the
+    # context down from a thread of its own, and when that fell between this thread's
+    # ``context.ok()`` and its ``rcl_shutdown`` in try_shutdown (about one stop in 20), the
+    # second shutdown raised "RCLError: rcl_shutdown already called". Here the main thread is the
+    # only one that shuts the context down.
+    _handle_signals(_on_signal)
+    failed = node_cli.init_ros(name, args, signal_handler_options=SignalHandlerOptions.NO)
+    if failed is not None:
+        return failed
     startup: tuple[type[Exception], ...] = (*errors, ParameterException, NameValidationException)
     try:
         node = make()
@@ -70,7 +98,8 @@ def run_node(
     code = 0
     try:
         if loop is None:
-            executor.spin()
+            while True:
+                executor.spin_once(timeout_sec=SIGNAL_POLL)
         else:
             loop(node, executor)
     except (KeyboardInterrupt, ExternalShutdownException, _Orphaned):
@@ -85,6 +114,7 @@ def run_node(
         if node.context.ok():
             raise
     finally:
+        _handle_signals(signal.SIG_IGN)  # a second Ctrl-C does not interrupt the clean stop
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()

@@ -209,3 +209,49 @@ def test_the_command_dumps_and_refuses_bad_arguments(tmp_path: Path) -> None:
         bad = run_command("rollwing_ros.sweep_node", *args)
         assert bad.returncode == 2, bad.stderr
         assert bad.stderr.count("\n") == 1 and bad.stderr.startswith("rollwing_sweep: ")
+
+
+#: The malformed --ros-args that rcl refuses inside rclpy.init (issue 26: each was rcl's 19-line
+#: traceback and exit 1), with what the one line must name.
+BAD_ROS_ARGS = {
+    "a -p without :=VALUE": (["-p", "time_scale"], "'-p time_scale'"),
+    "--params-file without a path": (["--params-file"], "--params-file flag. No file path"),
+    "a missing --params-file": (["--params-file", "{tmp}/none.yaml"], "{tmp}/none.yaml"),
+    "a --params-file that is not YAML": (["--params-file", "{tmp}/broken.yaml"], "broken.yaml"),
+}
+#: Every command that takes --ros-args, with the name its messages start with.
+ROS_ARGS_COMMANDS = {
+    "rollwing_ros.sim_node": ("rollwing_sim", []),
+    "rollwing_ros.sweep_node": ("rollwing_sweep", []),
+    "rollwing_ros.gearing_node": ("rollwing_gearing", []),
+    "rollwing_ros.recorder": ("rollwing_recorder", ["--output", "{tmp}/bag"]),
+}
+
+
+@pytest.mark.parametrize("case", BAD_ROS_ARGS)
+@pytest.mark.parametrize("module", ROS_ARGS_COMMANDS)
+def test_malformed_ros_args_are_one_line_and_exit_2(module: str, case: str, tmp_path: Path) -> None:
+    """Each command, each malformed --ros-args: exit 2, exactly one line on stderr starting with
+    the node's name and naming the rule or file rcl refused, no traceback, no bag written."""
+    (tmp_path / "broken.yaml").write_text("a: [\n")
+    name, own = ROS_ARGS_COMMANDS[module]
+    args, named = BAD_ROS_ARGS[case]
+    fill = [a.format(tmp=tmp_path) for a in (*own, "--ros-args", *args)]
+    proc = run_command(module, *fill)
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.count("\n") == 1, proc.stderr
+    assert proc.stderr.startswith(f"{name}: bad --ros-args: "), proc.stderr
+    assert named.format(tmp=tmp_path) in proc.stderr
+    assert not (tmp_path / "bag").exists()
+
+
+def test_rcl_reason_is_one_line_without_source_locations() -> None:
+    err = RuntimeError(
+        "failed to initialize rcl: Couldn't parse params file: '--params-file /x.yaml'. Error: "
+        "Sequences can only be values and not keys in params. Error at line 1\n, at "
+        "/project/src/parse.c:841, at /project/src/rcl/arguments.c:415"
+    )
+    assert node_cli.rcl_reason(err) == (
+        "Couldn't parse params file: '--params-file /x.yaml'. Error: Sequences can only be "
+        "values and not keys in params. Error at line 1"
+    )
