@@ -22,8 +22,22 @@ So a wing that slows down, stops in the zone (the friction band around reversal)
 either way, keeps the sign of its roll rate, and a wing at rest there reads at rest. Only a stop
 close to an extreme, where the level cannot be told from the peak, remains ambiguous
 (RateTracker.ambiguous_half_width: 1.6 deg at 1 kHz, 2.7 deg at 100 Hz with the R30A's defaults;
-2 to 3 % of stops at random angles). A wing that stays at the peak while the prediction runs well
-beyond the zone is restarted at rest on the side the count gives. The tracker acquires a wing that
+2 to 3 % of stops at random angles).
+
+Near the peak the characteristic is flat: the reading carries almost nothing about the angle, and
+while the tracker coasts its rate is only the one it came in with. A wing at rest there must not
+read as rolling (issue 26: at rest at 90.06 deg the channel read a constant 0.066 rad/s for
+seconds, through two sweep points, because the track coasted until its prediction was twice the
+zone's half-width, 28 deg, past the extreme). What the measurement does say is that the wing is
+still within the near-peak band (half-width h = acos(1 - RELEASE margin), the ambiguous band at
+rest); a wing moving at the coasting rate would have left it, by the level, once one h past the
+extreme. So once the prediction is RESTART_BANDS h past the extreme while the level is still at
+the peak, the wing has slowed down or stopped there and the track restarts at rest, on the
+reading on the side the count gives. A wing that entered the band at |p| reads at rest within
+(RESTART_BANDS + 1) h / |p| of entering it (about 0.8 s at 0.1 rad/s at 1 kHz, where h is 1.6 deg;
+1.4 s at 100 Hz, 2.7 deg): the rate cannot be told from rest sooner, since a wing that slow would
+itself take about that long to cross the band. (One h is too few: a wing accelerating hard through
+its first extreme, with its track still lagging, would be restarted.) The tracker acquires a wing that
 accelerates from rest to 200 rad/s in 2 s at 1 kHz (tested: the first extreme, passed at 18 rad/s
 with the track still lagging, gives the rate the wrong sign for two samples). Started at rest on a
 wing already spinning, it can take the mirror track (the opposite rate) if the wing reaches an
@@ -89,6 +103,11 @@ FAST_STEP = ZONE_HALF_WIDTH / 3.0
 #: After a passage, the level must fall this many margins below 1 before the next one counts
 #: (a gap of 2 margins, 8 standard deviations, so that noise on a lingering wing does not count).
 RELEASE = 3.0
+
+#: A wing still at the peak while the coasting prediction is this many near-peak half-bands past
+#: the extreme has slowed down or stopped there, and the track restarts at rest (a wing moving at
+#: the coasting rate is out of the band, by the level, once it is one half-band past).
+RESTART_BANDS = 2.0
 
 #: State slots (see the module's table).
 S_ANGLE, S_RATE, S_IN_VISIT, S_EXTREME, S_ENTRY_SIDE, S_PASSAGES, S_AT_PEAK, S_LEVEL = range(8)
@@ -198,6 +217,7 @@ def track(
         if state[S_IN_VISIT] != 0.0:
             ext = state[S_EXTREME]
             near_peak = False
+            margin = 0.0
             if in_zone and not saturated[i]:
                 margin = _peak_test(state, s_abs, abs(rate) * period, sigma_s, slow_gain)
                 near_peak = state[S_AT_PEAK] != 0.0 or state[S_LEVEL] >= 1.0 - RELEASE * margin
@@ -213,12 +233,16 @@ def track(
                 # hundreds of rad/s^2 against the rig's few): trust the prediction, as outside.
                 coast = coast or in_zone
             elif near_peak:
-                # At the peak the two readings meet and noise swamps the angle: coast. If the
-                # prediction has gone well past the flat zone but the wing has not left the
-                # peak, the wing slowed down or stopped there: restart the track at rest on the
-                # reading on the side the peak test gives.
+                # At the peak the two readings meet and noise swamps the angle: coast. A wing
+                # moving at the coasting rate leaves the near-peak band (half-width h, where the
+                # level is within RELEASE margins of 1) once it is h past the extreme; if the
+                # prediction has gone RESTART_BANDS h past it while the measurement is still at
+                # the peak, the wing slowed down or stopped there, and coasting on would invent
+                # motion (issue 26: a wing at rest at 90.06 deg read a constant 0.066 rad/s for
+                # seconds): restart the track at rest on the reading on the side the peak test
+                # gives.
                 coast = True
-                if abs(_wrap(predicted - 0.5 * math.pi, math.pi)) > 2.0 * ZONE_HALF_WIDTH:
+                if abs(predicted - ext) > RESTART_BANDS * math.acos(1.0 - RELEASE * margin):
                     rate = 0.0
                     angle = _candidate_on_side(base[i], ext, want)
                     predicted = angle
