@@ -21,13 +21,25 @@ tests without a ROS graph.
   limits; at run time a limit may only be lowered.
 - **Claims.** As ros2_control claims command interfaces: a controller claims the tunnel and/or
   the surfaces by name with a lease; while a claim is held, commands of any other name are
-  rejected. A claim lapses like a command lease when its owner sends nothing; an emergency stop
-  ends every claim (after the reset, controllers claim again).
-- **Accounting.** Every command is applied, or rejected with a reason; a gap in a controller's
-  sequence numbers counts as commands dropped on the way. The count starts at the first command
-  the twin has from a controller: what a publisher sends before the twin's subscription has
-  matched it (DDS discovery matches each side in its own time) never arrives and cannot be told
-  from commands sent to an earlier twin.
+  rejected. A claim lapses like a command lease when its owner sends nothing.
+- **Resetting a stop restarts nothing** (ISO 13850 / IEC 60204-1: the reset of an emergency stop
+  shall not by itself restart the machine; a new, deliberate start command is needed). An
+  emergency stop or a trip ends every claim and lease, and claims are refused while it is latched.
+  Each stop and each reset adds one to the claim ``epoch``; in an epoch after the first stop a
+  command is taken only from a controller that claimed its interface in that epoch, so a
+  controller that kept sending through the stop (its commands rejected) is not obeyed after the
+  reset. Unclaimed (and anonymous) commands are taken only in epoch 0, before any stop.
+- **Accounting.** Every command is applied, or rejected with a reason, or counted as dropped: a
+  number missing from a controller's sequence (one count over both command topics, as the
+  controllers number them). A command of one topic may arrive after a later one of the other
+  topic (they are separate DDS streams): it then fills its gap and is taken off the dropped
+  count, so the count says at every moment how many numbers are missing. A claim may say the
+  controller's next number (``first_sequence``); then a command lost before any of its commands
+  arrived counts too. Without it the count starts at the first command the twin has from it:
+  what a publisher sends before the twin's subscription has matched it (DDS discovery matches
+  each side in its own time) never arrives and cannot be told from commands sent to an earlier
+  twin. The memory this takes is bounded (:data:`MAX_GAPS` gaps per controller,
+  :data:`MAX_CONTROLLERS` controllers).
 """
 
 from __future__ import annotations
@@ -37,6 +49,7 @@ import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, replace
+from typing import TypeVar
 
 from rollwing_ros.rig.r30a import R30ABatch
 from rollwing_ros.rig.rig import REGIME_DIVERGED, CommandRejected, Rig
@@ -45,6 +58,98 @@ from rollwing_ros.rig.twin_config import SafetyConfig
 STATE_OK, STATE_WATCHDOG, STATE_ESTOP = 0, 1, 2
 STATE_NAMES = ("ok", "watchdog", "emergency stop")
 TUNNEL, SURFACES = "tunnel", "surfaces"
+#: Gaps kept open per controller (a late command may still fill one); beyond, the oldest is
+#: closed: its numbers stay counted as dropped.
+MAX_GAPS = 256
+#: Controllers whose sequence numbers are kept; beyond, the one heard of longest ago is forgotten
+#: (anyone may send under any name: the twin's memory must not grow with the names).
+MAX_CONTROLLERS = 256
+
+T = TypeVar("T")
+
+
+class SequenceGaps:
+    """One controller's sequence numbers: the highest seen, and the numbers missing below it (as
+    inclusive ranges, oldest first) that a late command may still fill."""
+
+    __slots__ = ("gaps", "last")
+
+    def __init__(self, last: int = -1) -> None:
+        self.last = last  # (-1: no number yet; the first one starts the count)
+        self.gaps: list[list[int]] = []
+
+    def missing(self) -> int:
+        """Numbers missing below the highest, in the open gaps."""
+        return sum(hi - lo + 1 for lo, hi in self.gaps)
+
+    def upto(self, last: int) -> int:
+        """The controller has sent the numbers up to ``last`` (its claim says so); the change of
+        the dropped count: those not seen are missing."""
+        if self.last < 0:
+            self.last = last
+            return 0
+        return self._gap_to(last)
+
+    def see(self, n: int) -> int:
+        """Number ``n`` arrived; the change of the dropped count: a new gap adds its size, a late
+        number filling a gap takes one off, a repeat or a number from before the count is 0."""
+        if self.last < 0:
+            self.last = n
+            return 0
+        if n > self.last:
+            added = self._gap_to(n - 1)
+            self.last = n
+            return added
+        for i in range(len(self.gaps) - 1, -1, -1):
+            lo, hi = self.gaps[i]
+            if hi < n:
+                break
+            if lo <= n:
+                if lo == hi:
+                    del self.gaps[i]
+                elif n == lo:
+                    self.gaps[i][0] = n + 1
+                elif n == hi:
+                    self.gaps[i][1] = n - 1
+                else:
+                    self.gaps[i : i + 1] = [[lo, n - 1], [n + 1, hi]]
+                    self._bound()
+                return -1
+        return 0
+
+    def _gap_to(self, hi: int) -> int:
+        """Numbers last+1 .. hi are missing: a new gap (none if empty); its size."""
+        lo = self.last + 1
+        if hi < lo:
+            return 0
+        self.gaps.append([lo, hi])
+        self._bound()
+        self.last = hi
+        return hi - lo + 1
+
+    def _bound(self) -> None:
+        """Close the oldest gaps beyond MAX_GAPS: their numbers stay counted as dropped."""
+        if len(self.gaps) > MAX_GAPS:
+            del self.gaps[: len(self.gaps) - MAX_GAPS]
+
+
+def in_sender_order(commands: list[T], key: Callable[[T], tuple[str, int]]) -> list[T]:
+    """``commands`` (of both topics, as taken) with each controller's numbered commands in the
+    order of its sequence numbers, in the places its commands had: the twin applies a
+    controller's commands in the order it sent them, whichever topic they came on. ``key`` gives
+    (controller, sequence) of a command; unnamed or unnumbered ones keep their places."""
+    places: dict[str, list[int]] = {}
+    for i, c in enumerate(commands):
+        controller, sequence = key(c)
+        if controller and sequence > 0:
+            places.setdefault(controller, []).append(i)
+    out = list(commands)
+    for idx in places.values():
+        if len(idx) > 1:
+            ordered = sorted((commands[i] for i in idx), key=lambda c: key(c)[1])
+            for i, c in zip(idx, ordered, strict=True):
+                out[i] = c
+    return out
 
 
 @dataclass
@@ -95,8 +200,12 @@ class Interlock:
         self.reason = ""
         self.accounts = Accounts()
         self.claims: dict[str, Claim] = {}
+        #: The claim epoch: 0 until the first emergency stop, one more at each stop and reset.
+        self.epoch = 0
+        #: (controller, interface) claimed in the current epoch: after a stop only these command.
+        self._claimed: set[tuple[str, str]] = set()
         self._leases: dict[str, Lease] = {}
-        self._last_sequence: dict[str, int] = {}
+        self._sequences: dict[str, SequenceGaps] = {}
         #: Log lines of what the interlock did, oldest first; the node logs and clears them.
         self.events: deque[tuple[str, str]] = deque(maxlen=1000)
         #: Counts every change of state, claims or limits (a reporter compares it, cheaply).
@@ -131,20 +240,36 @@ class Interlock:
         return CommandRejected(reason)
 
     def _admit(self, interface: str, controller: str, sequence: int) -> None:
-        """Account for the sequence number; refuse when stopped or claimed by another."""
+        """Account for the sequence number; refuse when stopped, claimed by another, or (after a
+        stop) not claimed in this epoch."""
         if sequence > 0 and controller:
-            last = self._last_sequence.get(controller)
-            if last is not None and sequence > last + 1:
-                self.accounts.dropped += sequence - last - 1
-            self._last_sequence[controller] = sequence
+            self.accounts.dropped += self._sequence(controller).see(sequence)
         if self.state == STATE_ESTOP:
             self.accounts.rejected += 1
             raise CommandRejected(f"emergency stop ({self.reason}): reset it first (tunnel/reset)")
         claim = self.claims.get(interface)
+        who = f"'{controller}'" if controller else "an anonymous controller"
         if claim is not None and claim.owner != controller:
             self.accounts.rejected += 1
-            who = f"'{controller}'" if controller else "an anonymous controller"
             raise CommandRejected(f"the {interface} is claimed by '{claim.owner}', not by {who}")
+        if self.epoch > 0 and (controller, interface) not in self._claimed:
+            self.accounts.rejected += 1
+            raise CommandRejected(
+                f"{who} has not claimed the {interface} since the emergency stop was reset "
+                f"(claim epoch {self.epoch}): a stop voids every claim and its reset restarts "
+                f"nothing; claim the {interface} again (tunnel/claim), then command it"
+            )
+
+    def _sequence(self, controller: str) -> SequenceGaps:
+        """The sequence record of ``controller`` (the one heard of longest ago forgotten beyond
+        MAX_CONTROLLERS)."""
+        seq = self._sequences.pop(controller, None)
+        if seq is None:
+            seq = SequenceGaps(-1)
+            if len(self._sequences) >= MAX_CONTROLLERS:
+                del self._sequences[next(iter(self._sequences))]
+        self._sequences[controller] = seq  # (most recent last)
+        return seq
 
     def _applied(self, interface: str, controller: str, active: bool) -> None:
         self.accounts.applied += 1
@@ -161,19 +286,34 @@ class Interlock:
 
     # ------------------------------------------------------------ claims
     def claim(
-        self, controller: str, interfaces: tuple[str, ...], lease: float = 0.0
+        self,
+        controller: str,
+        interfaces: tuple[str, ...],
+        lease: float = 0.0,
+        first_sequence: int = 0,
     ) -> tuple[bool, str]:
-        """Claim ``interfaces`` for ``controller`` (lease 0: the command timeout)."""
+        """Claim ``interfaces`` for ``controller`` (lease 0: the command timeout) in the current
+        epoch; refused while an emergency stop is latched. ``first_sequence`` (0: not said) is the
+        number of the controller's next command: numbers before it are taken as sent, so that
+        one lost before any of its commands arrived is counted as dropped."""
         if not controller:
             return False, "a claim needs the controller's name"
         if not (math.isfinite(lease) and lease >= 0.0):
             return False, f"lease {lease} s: must be finite and >= 0"
+        if self.state == STATE_ESTOP:
+            return False, (
+                f"emergency stop ({self.reason}): no claim while it is latched; reset it "
+                "(tunnel/reset) once the air has stopped, then claim"
+            )
         held = [i for i in interfaces if i in self.claims and self.claims[i].owner != controller]
         if held:
             return False, ", ".join(f"the {i} is claimed by '{self.claims[i].owner}'" for i in held)
+        if first_sequence > 0:
+            self.accounts.dropped += self._sequence(controller).upto(first_sequence - 1)
         now = Lease(self.rig.time, self.wall())
         for i in interfaces:
             self.claims[i] = Claim(controller, lease or self.config.command_timeout, now)
+            self._claimed.add((controller, i))
         self._event("info", f"'{controller}' claims the {' and the '.join(interfaces)}")
         return True, f"'{controller}' holds the {' and the '.join(interfaces)}"
 
@@ -201,6 +341,7 @@ class Interlock:
         if self.state == STATE_ESTOP:
             return
         self.accounts.emergency_stops += 1
+        self._new_epoch()
         self._set_state(STATE_ESTOP, reason)
         self._event("error", f"EMERGENCY STOP: {reason}: fan runs down, surfaces to neutral")
         tunnel = self.rig.twin.tunnel
@@ -224,9 +365,20 @@ class Interlock:
         if trip:
             return False, f"the trip condition persists: {trip}"
         self.rig.set_tunnel(replace(self.rig.twin.tunnel, max_rate=self._normal_tunnel.max_rate))
+        self._new_epoch()
         self._set_state(STATE_OK, "")
-        self._event("warning", "emergency stop reset: commands accepted again")
-        return True, "emergency stop reset"
+        self._event(
+            "warning",
+            f"emergency stop reset (claim epoch {self.epoch}): nothing restarts; a controller "
+            "claims again before its commands are taken",
+        )
+        return True, "emergency stop reset: nothing restarts; claim again to command"
+
+    def _new_epoch(self) -> None:
+        """Every claim of the epoch void: a controller must claim again to command."""
+        self.epoch += 1
+        self._claimed.clear()
+        self.version += 1
 
     # ------------------------------------------------------------ limits
     def set_max_speed(self, value: float) -> None:

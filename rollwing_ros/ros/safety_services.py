@@ -31,6 +31,8 @@ from rollwing_ros.ros import qos
 
 #: Lines of rejected commands logged in full per second, for each kind of command.
 LINES_PER_SECOND = 10
+#: Reasons remembered (for logging each once a second) before those older than a second go.
+LOGGED_REASONS = 1000
 
 
 class DuplicateTwin(RuntimeError):
@@ -94,11 +96,14 @@ class SafetyServices:
         elif req.release:
             resp.success, resp.message = self.interlock.release(req.controller, interfaces)
         else:
-            resp.success, resp.message = self.interlock.claim(req.controller, interfaces, req.lease)
+            resp.success, resp.message = self.interlock.claim(
+                req.controller, interfaces, req.lease, int(req.first_sequence)
+            )
         if not resp.success:
             self.node.get_logger().warning(f"claim by '{req.controller}' refused: {resp.message}")
         resp.tunnel_owner = self.interlock.owner(TUNNEL)
         resp.surfaces_owner = self.interlock.owner(SURFACES)
+        resp.epoch = self.interlock.epoch
         self.after_step()
         return resp
 
@@ -113,6 +118,9 @@ class SafetyServices:
             self._window_start[kind] = now
             self._lines[kind] = 0
         fresh = now - self._logged_at.get((kind, reason), -1e9) >= 1.0
+        if fresh and len(self._logged_at) >= LOGGED_REASONS:
+            # reasons carry values: keep those of the last second only (bounded memory)
+            self._logged_at = {k: v for k, v in self._logged_at.items() if now - v < 1.0}
         if fresh and self._lines[kind] < LINES_PER_SECOND:
             self._logged_at[(kind, reason)] = now
             self._lines[kind] += 1
@@ -154,6 +162,7 @@ class SafetyServices:
         m.header.stamp = to_time(self.now())
         m.header.frame_id = "tunnel"
         m.state, m.reason = lock.state, lock.reason
+        m.claim_epoch = lock.epoch
         m.tunnel_owner, m.surfaces_owner = lock.owner(TUNNEL), lock.owner(SURFACES)
         m.command_timeout = cfg.command_timeout
         m.hard_max_speed, m.max_speed = lock.hard_max_speed, lock.rig.twin.tunnel.max_speed

@@ -65,7 +65,13 @@ from rollwing_ros.interfaces.rig_states import (
 )
 from rollwing_ros.interfaces.stamps import sec_nanosec, to_time
 from rollwing_ros.rig.rig import CommandRejected, Rig
-from rollwing_ros.rig.safety import STATE_ESTOP, STATE_NAMES, STATE_WATCHDOG, Interlock
+from rollwing_ros.rig.safety import (
+    STATE_ESTOP,
+    STATE_NAMES,
+    STATE_WATCHDOG,
+    Interlock,
+    in_sender_order,
+)
 from rollwing_ros.rig.twin_config import twin_from_dict
 from rollwing_ros.rig.warm import compile_kernels
 from rollwing_ros.ros import qos, rig_params
@@ -238,14 +244,18 @@ class SimNode(Node):
         if self._description_due:
             self._description_due = False
             self.publish_description()
-        arrived = [(inbox.take(), handle) for inbox, handle in self.commands]
-        if not any(msgs for msgs, _ in arrived):
+        if self.held_by is not None:
+            # waiting for a reader, no chunk runs: the status still goes out (controllers take
+            # a silent status for a dead twin)
+            self.safety.after_step()
+        arrived = [(msg, handle) for inbox, handle in self.commands for msg in inbox.take()]
+        if not arrived:
             return  # (the common case, after every chunk: no state to build)
         st = self.rig.state()
         before = (st.airspeed_setpoint, st.eta_te, st.eta_le)
-        for msgs, handle in arrived:
-            for msg in msgs:
-                handle(msg)
+        # each controller's commands in the order it numbered them, over both topics
+        for msg, handle in in_sender_order(arrived, lambda c: (c[0].controller, c[0].sequence)):
+            handle(msg)
         st = self.rig.state()
         tunnel = st.airspeed_setpoint != before[0]
         wing = (st.eta_te, st.eta_le) != before[1:]

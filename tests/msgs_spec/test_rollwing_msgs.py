@@ -73,6 +73,7 @@ EXPECTED_FIELDS: dict[str, dict[str, str]] = {
         **HEADER,
         "state": "uint8",
         "reason": "string",
+        "claim_epoch": "uint32",
         "tunnel_owner": "string",
         "surfaces_owner": "string",
         "command_timeout": "double",
@@ -399,20 +400,24 @@ def test_claim_service_round_trip() -> None:
     from rclpy.serialization import deserialize_message, serialize_message
     from rollwing_msgs.srv import ClaimControl
 
-    req = ClaimControl.Request(controller="sweep", tunnel=True, surfaces=False, lease=5.0)
-    back = deserialize_message(serialize_message(req), ClaimControl.Request)
-    assert (back.controller, back.tunnel, back.surfaces, back.lease, back.release) == (
-        "sweep",
-        True,
-        False,
-        5.0,
-        False,
+    req = ClaimControl.Request(
+        controller="sweep", tunnel=True, surfaces=False, lease=5.0, first_sequence=7
     )
+    back = deserialize_message(serialize_message(req), ClaimControl.Request)
+    assert (
+        back.controller,
+        back.tunnel,
+        back.surfaces,
+        back.lease,
+        back.release,
+        back.first_sequence,
+    ) == ("sweep", True, False, 5.0, False, 7)
     fields = ClaimControl.Response.get_fields_and_field_types()
     assert fields == {
         "success": "boolean",
         "message": "string",
         "tunnel_owner": "string",
         "surfaces_owner": "string",
+        "epoch": "uint32",
     }
     assert (REPO / "msgs_spec" / "rollwing_msgs" / "srv" / "ClaimControl.srv").exists()

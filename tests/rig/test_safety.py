@@ -12,12 +12,16 @@ import pytest
 from rollwing_ros.aeroelastic.config import load_config
 from rollwing_ros.rig.rig import CommandRejected, Rig
 from rollwing_ros.rig.safety import (
+    MAX_CONTROLLERS,
+    MAX_GAPS,
     STATE_ESTOP,
     STATE_OK,
     STATE_WATCHDOG,
     SURFACES,
     TUNNEL,
     Interlock,
+    SequenceGaps,
+    in_sender_order,
 )
 from rollwing_ros.rig.twin_config import SafetyConfig, twin_from_dict
 
@@ -116,11 +120,64 @@ def test_emergency_stop_latches_runs_down_and_needs_a_reset_at_rest(configs) -> 
     run(lock, wall, 1.0)
     assert u0 - lock.rig.state().airspeed == pytest.approx(5.0, abs=0.6)  # the estop rate
     run(lock, wall, 2.0)
-    assert lock.reset() == (True, "emergency stop reset")
+    assert lock.reset() == (True, "emergency stop reset: nothing restarts; claim again to command")
     assert lock.rig.twin.tunnel.max_rate == 1.0  # normal dynamics back
-    lock.command_tunnel(10.0)
+    assert lock.claim("op", (TUNNEL,))[0]
+    lock.command_tunnel(10.0, "op")
     assert lock.state == STATE_OK and lock.accounts.emergency_stops == 1
     assert lock.accounts.rejected == 1
+
+
+def test_resetting_a_stop_restarts_nothing(configs) -> None:
+    """ISO 13850 / IEC 60204-1: the reset of an emergency stop does not restart the machine; a
+    new start command after the reset does. A controller that kept sending through the stop is
+    not obeyed after the reset, neither with its old name nor anonymously, until it claims in
+    the new epoch; a claim during the stop is refused."""
+    lock, wall = make(configs, command_timeout=2.0, estop_deceleration=10.0)
+    lock.command_tunnel(5.0)  # epoch 0: an anonymous command is taken, as before any stop
+    assert lock.epoch == 0 and lock.claim("holder", (TUNNEL,))[0]
+    lock.command_tunnel(20.0, "holder", 1)
+    run(lock, wall, 1.0)
+    lock.emergency_stop("operator")
+    assert lock.epoch == 1 and lock.owner(TUNNEL) == ""  # the stop ended the claim
+    ok, why = lock.claim("holder", (TUNNEL,))
+    assert not ok and "no claim while it is latched" in why
+    for k in range(2, 12):  # the holder keeps sending through the stop: rejected
+        with pytest.raises(CommandRejected, match="emergency stop"):
+            lock.command_tunnel(20.0, "holder", k)
+        run(lock, wall, 0.5)
+    assert lock.rig.state().airspeed < lock.config.reset_speed
+    assert lock.reset()[0] and lock.epoch == 2
+    for controller, seq in (("holder", 12), ("", 0)):
+        with pytest.raises(CommandRejected, match="claim the tunnel again"):
+            lock.command_tunnel(20.0, controller, seq)
+    with pytest.raises(CommandRejected, match="not claimed the surfaces since"):
+        lock.command_surfaces(0.05, 0.0, "holder", 13)
+    run(lock, wall, 1.0)
+    assert lock.rig.state().airspeed_setpoint == 0.0 and lock.rig.state().airspeed < 0.05
+    assert lock.claim("holder", (TUNNEL,))[0]  # a new claim, then a new start command
+    lock.command_tunnel(20.0, "holder", 14)
+    assert lock.rig.state().airspeed_setpoint == 20.0
+    with pytest.raises(CommandRejected, match="claimed by 'holder'"):
+        lock.command_tunnel(3.0, "other", 1)
+    assert lock.release("holder", (TUNNEL,))[0]
+    lock.command_tunnel(0.0, "holder", 15)  # claimed in this epoch: released, still its own
+    with pytest.raises(CommandRejected, match="'other' has not claimed the tunnel"):
+        lock.command_tunnel(3.0, "other", 2)
+    a = lock.accounts
+    assert a.dropped == 0 and a.applied + a.rejected == 19  # holder 15, other 2, anonymous 2
+
+
+def test_a_trip_voids_the_claims_like_a_stop(configs) -> None:
+    lock, wall = make(configs, command_timeout=0.0, trip_roll_rate=1.0)
+    assert lock.claim("sweep", (TUNNEL, SURFACES))[0]
+    lock.command_tunnel(20.0, "sweep", 1)
+    run(lock, wall, 10.0)
+    assert lock.state == STATE_ESTOP and lock.accounts.trips == 1 and lock.epoch == 1
+    run(lock, wall, 10.0)
+    assert lock.reset()[0] and lock.epoch == 2
+    with pytest.raises(CommandRejected, match="claim the tunnel again"):
+        lock.command_tunnel(20.0, "sweep", 2)
 
 
 @pytest.mark.parametrize(
@@ -208,6 +265,70 @@ def test_every_command_is_accounted_for(configs) -> None:
     assert a.dropped == lost == 142
     assert a.applied + a.rejected + a.dropped == 1000
     assert a.rejected == 429  # the odd numbers not lost
+
+
+def test_commands_interleaved_over_two_topics_are_not_counted_dropped(configs) -> None:
+    """One count over both topics, as the sweep numbers them: a surface command that arrives
+    after the tunnel command sent after it fills its gap again (before: counted dropped)."""
+    lock, _ = make(configs, command_timeout=0.0)
+    assert lock.claim("sweep", (TUNNEL, SURFACES), first_sequence=1)[0]
+    sent = 0
+    for k in range(1, 401, 2):
+        sent += 2
+        lock.command_tunnel(5.0, "sweep", k + 1)  # the later one first (another DDS stream)
+        assert lock.accounts.dropped == 1  # k is missing, for now
+        lock.command_surfaces(0.01, 0.0, "sweep", k)
+        assert lock.accounts.dropped == 0
+    a = lock.accounts
+    assert (a.applied, a.rejected, a.dropped) == (sent, 0, 0)
+
+
+def test_a_claim_announces_the_first_number_so_a_loss_before_it_counts(configs) -> None:
+    lock, _ = make(configs, command_timeout=0.0)
+    assert lock.claim("burst", (TUNNEL,), first_sequence=1)[0]
+    for k in range(3, 11):  # 1 and 2 lost before the first that arrives (before: uncounted)
+        lock.command_tunnel(5.0, "burst", k)
+    a = lock.accounts
+    assert (a.applied, a.dropped) == (8, 2) and a.applied + a.rejected + a.dropped == 10
+    # a repeat or a number from before the count changes nothing; a re-claim further on opens
+    # the numbers between as missing until they come
+    lock.command_tunnel(5.0, "burst", 10)
+    assert lock.claim("burst", (TUNNEL,), first_sequence=13)[0]
+    assert lock.accounts.dropped == 4
+    lock.command_tunnel(5.0, "burst", 12)
+    assert lock.accounts.dropped == 3
+
+
+def test_the_sequence_record_is_bounded() -> None:
+    seq = SequenceGaps()
+    assert seq.see(1) == 0
+    n = 1
+    for _ in range(10 * MAX_GAPS):
+        n += 2
+        assert seq.see(n) == 1  # one missing each time
+    assert len(seq.gaps) == MAX_GAPS and seq.missing() == MAX_GAPS
+    assert seq.see(n - 1) == -1 and seq.see(2) == 0  # a closed gap is not reopened
+    assert seq.see(10**12) == 10**12 - n - 1 and len(seq.gaps) <= MAX_GAPS
+
+
+def test_the_interlock_keeps_a_bounded_number_of_controllers(configs) -> None:
+    lock, _ = make(configs, command_timeout=0.0)
+    for k in range(3 * MAX_CONTROLLERS):
+        lock.command_tunnel(1.0, f"c{k}", 1)
+    assert len(lock._sequences) == MAX_CONTROLLERS
+
+
+def test_a_controllers_commands_are_served_in_its_order() -> None:
+    taken = [("a", 2), ("b", 1), ("", 0), ("a", 4), ("a", 1), ("a", 3), ("b", 0)]
+    assert in_sender_order(taken, lambda c: c) == [
+        ("a", 1),
+        ("b", 1),
+        ("", 0),
+        ("a", 2),
+        ("a", 3),
+        ("a", 4),
+        ("b", 0),
+    ]
 
 
 def test_bad_settings_are_refused() -> None:

@@ -16,6 +16,13 @@ uint8 STATE_ESTOP = 2
 # Why the tunnel is in this state (empty when OK).
 string reason
 
+# Claim epoch: 0 until the first emergency stop; every emergency stop (or trip) and every reset
+# adds one. Every claim and lease ends with the stop, and after its reset the twin takes commands
+# only from a controller that claimed in the current epoch (anonymous commands only in epoch 0):
+# resetting a stop restarts nothing (ISO 13850). A controller compares it with the epoch its
+# claim was granted in: a different one means its claim is void.
+uint32 claim_epoch
+
 # Controller holding the claim on the tunnel (empty: none).
 string tunnel_owner
 # Controller holding the claim on the surfaces (empty: none).
@@ -48,7 +55,9 @@ uint32 trips
 uint64 commands_applied
 # Commands rejected, each with a logged reason.
 uint64 commands_rejected
-# Commands dropped on the way (gaps in a controller's sequence numbers).
+# Commands dropped on the way: numbers missing from a controller's sequence (one count over both
+# command topics), from the first number its claim announced (else from its first command that
+# arrived). A command that arrives late (after a later one on the other topic) is taken off again.
 uint64 commands_dropped
 
 # The reason the last command or parameter change was rejected (empty: none yet).
