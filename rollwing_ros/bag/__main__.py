@@ -1,9 +1,13 @@
 """Bag tools: ``python -m rollwing_ros.bag info|reindex|recover ...``, after ``ros2 bag`` and the
 mcap CLI (neither is in the ROS 2 wheels).
 
-  info BAG [--scan] [--json]   what the bag holds: ros2 bag info's table (files, size, duration,
+  info BAG [--scan | --summary-only] [--json]
+                               what the bag holds: ros2 bag info's table (files, size, duration,
                                start, end, messages, topics with type, count and QoS), from each
-                               file's summary, or by scanning a file without one (--scan: always)
+                               file's summary with every chunk verified (decompressed, size and
+                               CRC checked: a damaged chunk is a problem, exit 1), or by scanning
+                               a file without one (--scan: always); --summary-only: the summary
+                               alone, nothing verified (and the table says so)
   reindex BAG                  rebuild BAG/metadata.yaml from its .mcap files (ros2 bag reindex)
   recover IN OUT               write the new bag OUT from every intact chunk and message of IN (a
                                bag directory or a .mcap file), skipping only damaged bytes
@@ -32,7 +36,13 @@ def main(argv: list[str] | None = None) -> int:
     sub = ap.add_subparsers(dest="tool", required=True)
     p_info = sub.add_parser("info", help="what a bag holds (ros2 bag info)")
     p_info.add_argument("bag")
-    p_info.add_argument("--scan", action="store_true", help="scan every file, summary or not")
+    how = p_info.add_mutually_exclusive_group()
+    how.add_argument("--scan", action="store_true", help="scan every file, summary or not")
+    how.add_argument(
+        "--summary-only",
+        action="store_true",
+        help="read each file's summary alone, without verifying its chunks (fast, unchecked)",
+    )
     p_info.add_argument("--json", action="store_true", help="print JSON instead of the table")
     p_re = sub.add_parser("reindex", help="rebuild metadata.yaml from the .mcap files")
     p_re.add_argument("bag")
@@ -42,7 +52,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     try:
         if args.tool == "info":
-            info = bag_info(args.bag, args.scan)
+            info = bag_info(args.bag, args.scan, args.summary_only)
             print(json.dumps(info.as_dict(), indent=2) if args.json else format_info(info))
             return 1 if info.problems else 0
         if args.tool == "reindex":

@@ -2,8 +2,19 @@
 count and per topic its type, count and offered QoS.
 
 Each file is described from its MCAP summary (statistics and channels) when the writer finished
-it, and by scanning it (rollwing_ros.bag.salvage) when not, or when asked to (``scan=True``, which
-also checks every chunk). The table says which, and what the scan could not read.
+it, and by scanning it (rollwing_ros.bag.salvage) when not, or when asked to (``scan=True``). The
+table says which, and what could not be read.
+
+A summary is what the writer meant to write, not what the disk holds (issue 26: a bag with a
+corrupted chunk was reported whole, 106,416 messages, exit 0). So by default every chunk the
+summary indexes is also verified (:func:`verify_chunks`): read where the chunk index says,
+decompressed, its size and CRC checked, and its message indexes read and summed against the
+summary's statistics; and the summary's own CRC. A 1 GB bag takes about a second
+(scripts/bench/bench_bag_info.py). A damaged chunk is a problem line, and the counts, times and
+topics are those of the intact chunks (the message indexes, stored after each chunk, say what each
+chunk holds); if the indexes themselves do not check, the file is scanned instead.
+``summary_only=True`` (``--summary-only``) is the old fast path: the summary alone, said so in the
+table (``Read: ... from its summary only (chunks not verified)``).
 
 For the R30A blocks (/r30a/block, rollwing_msgs/R30ABlock) a scanned file also says how many
 samples its blocks hold (``Samples:``; the scan has every message in hand). A summary counts
@@ -14,11 +25,14 @@ reading every chunk for them.
 from __future__ import annotations
 
 import datetime as dt
+import struct
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from mcap.exceptions import McapError
+from mcap.opcode import Opcode
 from mcap.reader import make_reader
 
 from rollwing_ros.bag.r30a import BLOCK_TYPE
@@ -41,12 +55,14 @@ class TopicSummary:
 class FileSummary:
     path: Path
     size: int
-    source: str  # "summary" or "scan"
+    source: str  # "summary" (verified unless summary_only) or "scan"
     start_ns: int | None
     end_ns: int | None
     count: int
     topics: dict[str, TopicSummary]
     problems: list[str] = field(default_factory=list)
+    #: For a file read from its summary: whether its chunks were verified.
+    verified: bool = False
 
 
 @dataclass
@@ -97,6 +113,7 @@ class BagInfo:
                     "path": f.path.name,
                     "size": f.size,
                     "source": f.source,
+                    "verified": f.source == "scan" or f.verified,
                     "message_count": f.count,
                     "problems": f.problems,
                 }
@@ -118,18 +135,157 @@ class BagInfo:
         }
 
 
-def bag_info(path: str | Path, force_scan: bool = False) -> BagInfo:
-    """Describe a bag directory or one .mcap file (raises FileNotFoundError)."""
+def bag_info(path: str | Path, force_scan: bool = False, summary_only: bool = False) -> BagInfo:
+    """Describe a bag directory or one .mcap file (raises FileNotFoundError): from each file's
+    summary, its chunks verified unless ``summary_only``; by scanning a file without a summary,
+    or whose message indexes do not check, or every file with ``force_scan``."""
     files = bag_files(path)
     meta = read_metadata(files[0].parent) if Path(path).is_dir() else None
     out = []
     for f in files:
-        summary = None if force_scan else _from_summary(f)
+        summary = None if force_scan else _from_summary(f, verify=not summary_only)
         out.append(summary if summary is not None else _from_scan(f, meta))
     return BagInfo(Path(path), out, str((meta or {}).get("ros_distro", "")))
 
 
-def _from_summary(f: Path) -> FileSummary | None:
+_RECORD = struct.Struct("<BQ")  # opcode, length
+_CHUNK_HEAD = struct.Struct("<QQQI")  # start, end, uncompressed size, uncompressed CRC
+_INDEX_HEAD = struct.Struct("<BQHI")  # opcode, length, channel id, entries length
+_FOOTER = struct.Struct("<BQQQI")  # opcode, length, summary start, summary offset start, CRC
+
+
+@dataclass
+class Verified:
+    """What :func:`verify_chunks` found: the problem lines, and per channel id the messages the
+    damaged chunks hold by their message indexes (None: an index did not check either, so only a
+    scan can tell what is intact); the intact chunks' first and last log times."""
+
+    problems: list[str] = field(default_factory=list)
+    lost: dict[int, int] | None = field(default_factory=dict)
+    start_ns: int | None = None
+    end_ns: int | None = None
+
+
+def _decompressed(compression: str, data: bytes, size: int) -> bytes:
+    if compression == "zstd":
+        import zstandard
+
+        out: bytes = zstandard.ZstdDecompressor().decompress(data, max_output_size=size)
+        return out
+    if compression == "lz4":
+        import lz4.frame
+
+        return bytes(lz4.frame.decompress(data))
+    if compression == "":
+        return data
+    raise ValueError(f"unknown compression {compression!r}")
+
+
+def _check_chunk(rec: memoryview) -> str | None:
+    """What is wrong with the chunk record ``rec`` (opcode, length, body), or None."""
+    if len(rec) < 9 + _CHUNK_HEAD.size + 4:
+        return "chunk record cut short"
+    opcode, length = _RECORD.unpack_from(rec, 0)
+    if opcode != Opcode.CHUNK or 9 + length != len(rec):
+        return "no chunk record where the chunk index points"
+    _start, _end, size, crc = _CHUNK_HEAD.unpack_from(rec, 9)
+    at = 9 + _CHUNK_HEAD.size
+    (n,) = struct.unpack_from("<I", rec, at)
+    if at + 4 + n + 8 > len(rec):
+        return "chunk header out of bounds"
+    compression = bytes(rec[at + 4 : at + 4 + n]).decode("utf-8", "replace")
+    at += 4 + n
+    (records,) = struct.unpack_from("<Q", rec, at)
+    if at + 8 + records != len(rec):
+        return "chunk records out of bounds"
+    try:
+        raw = _decompressed(compression, bytes(rec[at + 8 :]), size)
+    except Exception as err:  # zstd, lz4: each library its own error class
+        return f"chunk does not decompress ({type(err).__name__}: {err})"
+    if len(raw) != size:
+        return f"chunk decompresses to {len(raw)} bytes, not {size}"
+    if crc and zlib.crc32(raw) != crc:
+        return "chunk CRC mismatch"
+    return None
+
+
+def verify_chunks(f: Path, summary: Any) -> Verified:
+    """Check ``f`` against its ``summary``: every indexed chunk (see the module docstring), the
+    message indexes after it against the statistics, the summary section's CRC."""
+    out = Verified()
+    counted: dict[int, int] = {}
+    starts: list[int] = []
+    ends: list[int] = []
+    with open(f, "rb") as fh:
+        data = fh.read()  # one read: a 1 GB file is in the page cache or read at disk speed
+    view = memoryview(data)
+    n = len(data)
+    for ci in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
+        pos, length = ci.chunk_start_offset, ci.chunk_length
+        at = f"{f}: chunk at offset {pos} (log time {ci.message_start_time}..{ci.message_end_time})"
+        why = (
+            "beyond the end of the file"
+            if pos + length > n
+            else _check_chunk(view[pos : pos + length])
+        )
+        per_channel: dict[int, int] = {}
+        for cid, off in ci.message_index_offsets.items():
+            if off + _INDEX_HEAD.size > n:
+                per_channel = {}
+                break
+            op, rec_len, index_cid, entries = _INDEX_HEAD.unpack_from(data, off)
+            if (
+                op != Opcode.MESSAGE_INDEX
+                or index_cid != cid
+                or entries % 16
+                or entries + 6 != rec_len
+            ):
+                per_channel = {}
+                break
+            per_channel[cid] = entries // 16
+        indexed = len(per_channel) == len(ci.message_index_offsets)
+        if why is not None:
+            lost = sum(per_channel.values())
+            out.problems.append(
+                f"{at}: {why}" + (f": its {lost} messages not counted" if indexed else "")
+            )
+            if not indexed or out.lost is None:
+                out.lost = None
+            else:
+                for cid, k in per_channel.items():
+                    out.lost[cid] = out.lost.get(cid, 0) + k
+            continue
+        if not indexed:
+            out.problems.append(f"{at}: its message index does not check")
+            out.lost = None
+            continue
+        for cid, k in per_channel.items():
+            counted[cid] = counted.get(cid, 0) + k
+        if sum(per_channel.values()):
+            starts.append(ci.message_start_time)
+            ends.append(ci.message_end_time)
+    if out.lost is not None:
+        stats = summary.statistics.channel_message_counts
+        for cid in set(stats) | set(counted) | set(out.lost):
+            want = stats.get(cid, 0) - out.lost.get(cid, 0)
+            if counted.get(cid, 0) != want:
+                topic = getattr(summary.channels.get(cid), "topic", f"channel {cid}")
+                out.problems.append(
+                    f"{f}: {topic}: the chunks index {counted.get(cid, 0)} messages, the "
+                    f"summary counts {stats.get(cid, 0)}"
+                )
+                out.lost = None
+                break
+    if n >= 8 + _FOOTER.size:
+        _op, _len, summary_start, _offsets, crc = _FOOTER.unpack_from(data, n - 8 - _FOOTER.size)
+        if crc and 0 < summary_start < n and zlib.crc32(view[summary_start : n - 8 - 4]) != crc:
+            out.problems.append(f"{f}: summary CRC mismatch")
+    out.start_ns = min(starts) if starts else None
+    out.end_ns = max(ends) if ends else None
+    return out
+
+
+def _from_summary(f: Path, verify: bool = True) -> FileSummary | None:
     try:
         with open(f, "rb") as fh:
             reader = make_reader(fh)
@@ -139,6 +295,9 @@ def _from_summary(f: Path) -> FileSummary | None:
     if summary is None or summary.statistics is None:
         return None
     st = summary.statistics
+    checked = verify_chunks(f, summary) if verify else Verified()
+    if checked.lost is None:
+        return None  # the indexes do not say what is intact: the scan tells
     topics: dict[str, TopicSummary] = {}
     for cid, ch in summary.channels.items():
         schema = summary.schemas.get(ch.schema_id)
@@ -146,16 +305,24 @@ def _from_summary(f: Path) -> FileSummary | None:
             ch.topic,
             TopicSummary(ch.topic, schema.name if schema else "", 0, _qos(ch.metadata)),
         )
-        t.count += st.channel_message_counts.get(cid, 0)
-    has = st.message_count > 0
+        t.count += st.channel_message_counts.get(cid, 0) - checked.lost.get(cid, 0)
+    count = st.message_count - sum(checked.lost.values())
+    start, end = (
+        (checked.start_ns, checked.end_ns)
+        if checked.problems and verify
+        else (st.message_start_time, st.message_end_time)
+    )
+    has = count > 0
     return FileSummary(
         f,
         f.stat().st_size,
         "summary",
-        st.message_start_time if has else None,
-        st.message_end_time if has else None,
-        st.message_count,
+        start if has else None,
+        end if has else None,
+        count,
         topics,
+        checked.problems,
+        verified=verify,
     )
 
 
@@ -277,9 +444,14 @@ def format_info(info: BagInfo) -> str:
     if not topics:
         lines.append("Topic information: (none)")
     for f in files:
-        how = (
-            "its summary" if f.source == "summary" else "scanning it (no summary or asked to scan)"
-        )
+        if f.source == "scan":
+            how = "scanning it (no summary, its indexes do not check, or asked to scan)"
+        elif f.verified:
+            how = "its summary, every chunk verified (decompressed, size and CRC checked)"
+            if f.problems:
+                how += f": {len(f.problems)} problem(s), damaged chunks not counted"
+        else:
+            how = "its summary only (chunks not verified: --summary-only)"
         lines.append(f"Read:              {f.path.name} from {how}")
     for p in info.problems:
         lines.append(f"Problem:           {p}")
