@@ -23,6 +23,33 @@ FloatArray = NDArray[np.floating[Any]]
 #: Upper bound of a surface's effectiveness factor (1.0 is thin-airfoil theory).
 MAX_EFFECTIVENESS = 2.0
 
+#: Peak memory of a model per square of its unknowns N = kn (km + n_wake), bytes: the reduced-order
+#: model's dense eigenproblem of all N unknowns (-A^{-1} B, its complex left and right
+#: eigenvectors, A and B themselves, LAPACK's copy) is the largest step of building a twin.
+#: Measured (peak RSS, rollwing_ros.aeroelastic.rom.ModalBasis.compute after
+#: VortexLattice.assemble): 111 B/N^2 at N = 1200, 98 at N = 1800; Eq. 16's full model needs less.
+BYTES_PER_UNKNOWN_SQUARED = 112
+#: The most memory a lattice may ask for: 4 GiB, a sixth of the project's 2-core, 23 GB machine
+#: (shared by the twin, the recorder, the sweep and a test or two). The paper's lattice (N = 1200)
+#: needs 0.16 GB; the bound allows N up to 6190 (a dense eigenproblem of minutes).
+MAX_LATTICE_BYTES = 4 * 2**30
+#: The most unknowns a lattice may have (MAX_LATTICE_BYTES / BYTES_PER_UNKNOWN_SQUARED, rooted).
+MAX_UNKNOWNS = int((MAX_LATTICE_BYTES / BYTES_PER_UNKNOWN_SQUARED) ** 0.5)
+
+
+def memory_problem(km: int, kn: int, n_wake: int) -> str | None:
+    """Why a lattice of this size may not be built (its model would need more than
+    MAX_LATTICE_BYTES), or None. Counted from the sizes before anything is allocated."""
+    n = kn * (km + n_wake)
+    if n <= MAX_UNKNOWNS:
+        return None
+    need = BYTES_PER_UNKNOWN_SQUARED * float(n) ** 2
+    return (
+        f"km {km}, kn {kn}, n_wake {n_wake}: {n} unknowns (kn x (km + n_wake)) would need "
+        f"about {need / 2**30:.3g} GiB, above the bound of {MAX_LATTICE_BYTES / 2**30:g} GiB "
+        f"({MAX_UNKNOWNS} unknowns)"
+    )
+
 
 @dataclass(frozen=True)
 class ControlSurface:
@@ -118,6 +145,9 @@ class Lattice:
             raise ValueError(f"hinge_rule must be overlap or collocation (got {self.hinge_rule})")
         if self.two_d and self.kn != 1:
             raise ValueError("a 2-D airfoil lattice has exactly one strip (kn = 1)")
+        problem = memory_problem(int(self.km), int(self.kn), int(self.n_wake))
+        if problem is not None:
+            raise ValueError(f"lattice: {problem}")
 
     # ------------------------------------------------------------------ constructors
     @classmethod

@@ -6,9 +6,9 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
-from rollwing_ros.aero.lattice import ControlSurface, HingeRule, Lattice
+from rollwing_ros.aero.lattice import ControlSurface, HingeRule, Lattice, memory_problem
 from rollwing_ros.aeroelastic.units import to_si
-from rollwing_ros.config.yamlfile import read_mapping, resolve
+from rollwing_ros.config.yamlfile import boolean, integer, mapping, number, read_mapping, resolve
 
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "config"
 
@@ -26,6 +26,17 @@ class LatticeConfig:
     n_wake: int = 80
     relaxation: float = 0.992
     hinge_rule: HingeRule = "overlap"
+
+    def __post_init__(self) -> None:
+        """Refuse, before anything is allocated, a size whose model would not fit the memory
+        bound (rollwing_ros.aero.lattice.MAX_LATTICE_BYTES)."""
+        for name in ("km", "kn", "n_wake"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < 1:
+                raise ConfigError(f"lattice.{name} must be a whole number >= 1 (got {v!r})")
+        problem = memory_problem(self.km, self.kn, self.n_wake)
+        if problem is not None:
+            raise ConfigError(f"lattice: {problem}")
 
 
 @dataclass(frozen=True)
@@ -114,14 +125,24 @@ class RigConfig:
 def _surface(d: dict[str, Any] | None, where: str) -> ControlSurface | None:
     if d is None:
         return None
+    if not isinstance(d, dict):
+        raise ConfigError(f"{where} must be a mapping (got {d!r})")
+    unknown = set(d) - {"chord_fraction", "span_start", "span_end", "effectiveness"}
+    if unknown:
+        raise ConfigError(f"{where}: unknown keys {sorted(unknown)}")
+    if "chord_fraction" not in d:
+        raise ConfigError(f"{where}.chord_fraction is missing")
+    w = f"{where}."
     try:
         return ControlSurface(
-            float(d["chord_fraction"]),
-            float(d.get("span_start", 0.0)),
-            float(d.get("span_end", 1.0)),
-            float(d.get("effectiveness", 1.0)),
+            number(d, "chord_fraction", 0.0, ConfigError, where=w),
+            number(d, "span_start", 0.0, ConfigError, where=w),
+            number(d, "span_end", 1.0, ConfigError, where=w),
+            number(d, "effectiveness", 1.0, ConfigError, where=w),
         )
-    except (KeyError, TypeError, ValueError) as err:
+    except ValueError as err:
+        if isinstance(err, ConfigError):
+            raise
         raise ConfigError(f"{where}: {err}") from err
 
 
@@ -129,6 +150,8 @@ def load_config(path: str | Path) -> RigConfig:
     """Load a rig configuration YAML (see rollwing_ros/config/*.yaml for the schema).
 
     A bare name (no suffix, no directory) is looked up in the package's config directory.
+    Values are typed (rollwing_ros.config.yamlfile): ``spring_locked`` must be true or false, a
+    number a finite number, a lattice size a whole number within the memory bound.
 
     Raises:
         ConfigError: naming the file and what is wrong with it.
@@ -143,45 +166,53 @@ def load_config(path: str | Path) -> RigConfig:
         raise ConfigError(f"{p}: {type(err).__name__}: {err}") from err
 
 
+#: The sections of a rig configuration file (anything else is a typo, not ignored).
+SECTIONS = frozenset(
+    {"name", "geometry", "surfaces", "structure", "friction", "air", "controls", "lattice", "twin"}
+)
+
+
 def from_dict(raw: dict[str, Any]) -> RigConfig:
-    """Build a RigConfig from the YAML mapping."""
-    g, s, st = raw["geometry"], raw.get("surfaces", {}), raw["structure"]
-    ctl = raw.get("controls", {})
-    lat = raw.get("lattice", {})
+    """Build a RigConfig from the YAML mapping (the ``twin`` section is kept in ``extra``)."""
+    unknown = set(raw) - SECTIONS
+    if unknown:
+        raise ConfigError(f"unknown sections {sorted(unknown)}")
+    for key in ("geometry", "structure"):
+        if key not in raw:
+            raise ConfigError(f"{key} is missing")
+    g = mapping(raw, "geometry", ConfigError)
+    s = mapping(raw, "surfaces", ConfigError)
+    st = mapping(raw, "structure", ConfigError)
+    ctl = mapping(raw, "controls", ConfigError)
+    lat = mapping(raw, "lattice", ConfigError)
+    hinge_rule = lat.get("hinge_rule", "overlap")
+    if hinge_rule not in ("overlap", "collocation"):
+        raise ConfigError(f"lattice.hinge_rule must be overlap or collocation (got {hinge_rule!r})")
+    name = raw.get("name", "rig")
+    if not isinstance(name, str):
+        raise ConfigError(f"name must be a string (got {name!r})")
     return RigConfig(
-        name=str(raw.get("name", "rig")),
+        name=name,
         chord=to_si(g["chord"], ("m", "cm")),
         span=to_si(g["span"], ("m", "cm")),
         fuselage_radius=to_si(g["fuselage_radius"], ("m", "cm")),
         te=_surface(s.get("trailing_edge"), "surfaces.trailing_edge"),
         le=_surface(s.get("leading_edge"), "surfaces.leading_edge"),
-        elastic_axis=float(st["elastic_axis"]),
+        elastic_axis=number(st, "elastic_axis", 0.0, ConfigError, 0.0, 1.0, where="structure."),
         torsional_stiffness=to_si(st["torsional_stiffness"], ("N*m/rad", "kgf*m/rad")),
-        spring_locked=bool(st.get("spring_locked", False)),
-        friction_moment=to_si(raw.get("friction", {}).get("moment", 0.0), ("N*m", "kgf*m")),
-        air_density=to_si(raw.get("air", {}).get("density", 1.225), ("kg/m^3",)),
-        eta_te=to_si(ctl.get("eta_te", 0.0), ("rad", "deg")),
-        gearing_ratio=float(ctl.get("gearing_ratio", 0.0)),
-        lattice=LatticeConfig(
-            km=int(lat.get("km", 40)),
-            kn=int(lat.get("kn", 10)),
-            n_wake=int(lat.get("n_wake", 80)),
-            relaxation=float(lat.get("relaxation", 0.992)),
-            hinge_rule=lat.get("hinge_rule", "overlap"),
+        spring_locked=boolean(st, "spring_locked", False, ConfigError, where="structure."),
+        friction_moment=to_si(
+            mapping(raw, "friction", ConfigError).get("moment", 0.0), ("N*m", "kgf*m")
         ),
-        extra={
-            k: v
-            for k, v in raw.items()
-            if k
-            not in {
-                "name",
-                "geometry",
-                "surfaces",
-                "structure",
-                "friction",
-                "air",
-                "controls",
-                "lattice",
-            }
-        },
+        air_density=to_si(mapping(raw, "air", ConfigError).get("density", 1.225), ("kg/m^3",)),
+        eta_te=to_si(ctl.get("eta_te", 0.0), ("rad", "deg")),
+        gearing_ratio=number(ctl, "gearing_ratio", 0.0, ConfigError, where="controls."),
+        lattice=LatticeConfig(
+            km=integer(lat, "km", 40, ConfigError, lo=1, where="lattice."),
+            kn=integer(lat, "kn", 10, ConfigError, lo=1, where="lattice."),
+            n_wake=integer(lat, "n_wake", 80, ConfigError, lo=1, where="lattice."),
+            relaxation=number(lat, "relaxation", 0.992, ConfigError, where="lattice."),
+            hinge_rule=hinge_rule,
+        ),
+        extra={k: v for k, v in raw.items() if k == "twin"},
     )

@@ -46,6 +46,8 @@ def to_si(quantity: Any, expected: tuple[str, ...]) -> float:
         value, unit = quantity, expected[0]
     if unit not in expected:
         raise ValueError(f"unit {unit!r} is not one of {', '.join(expected)}")
+    if isinstance(value, bool):  # (float(True) is 1.0: a flag is not a quantity)
+        raise ValueError(f"{value!r} is not a number")
     try:
         v = float(value)
     except (TypeError, ValueError) as err:

@@ -27,7 +27,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from rollwing_ros.aeroelastic.config import RigConfig
+from rollwing_ros.aeroelastic.config import ConfigError, RigConfig
 from rollwing_ros.aeroelastic.friction import rest_moment
 from rollwing_ros.aeroelastic.rom import ReducedOrderStepper
 from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
@@ -116,7 +116,19 @@ def calibrated_friction(steady: SteadyAeroelastic, cfg: RigConfig, twin: TwinCon
         if spec.sliding_moment is not None
         else both_wings_at_rest(spec.stop_speed)
     )
-    return DryFriction(breakaway=breakaway, sliding=min(sliding, breakaway))
+    if sliding > breakaway:
+        # refused, not clipped: a clipped sliding moment ran while /rig/description said the other
+        def source(given: float | None, speed: str, value: float) -> str:
+            return "given" if given is not None else f"calibrated from {speed} {value:g} m/s"
+
+        raise ConfigError(
+            f"friction.sliding_moment {sliding:.4g} N m "
+            f"({source(spec.sliding_moment, 'friction.stop_speed', spec.stop_speed)}) is above "
+            f"friction.breakaway_moment {breakaway:.4g} N m "
+            f"({source(spec.breakaway_moment, 'friction.start_speed', spec.start_speed)}): "
+            "sliding friction cannot exceed breakaway"
+        )
+    return DryFriction(breakaway=breakaway, sliding=sliding)
 
 
 class Rig:

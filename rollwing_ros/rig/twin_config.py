@@ -8,6 +8,7 @@ from typing import Any
 
 from rollwing_ros.aeroelastic.config import ConfigError
 from rollwing_ros.aeroelastic.units import to_si
+from rollwing_ros.config.yamlfile import integer, mapping, number
 from rollwing_ros.rig.r30a_model import R30AModel
 from rollwing_ros.rig.tunnel import TunnelModel
 
@@ -27,6 +28,21 @@ class FrictionSpec:
     start_speed: float = 10.3
     stop_speed: float = 5.4
     calibration_gearing: float = 0.0
+
+    def __post_init__(self) -> None:
+        """Both moments given: sliding above breakaway is refused, not clipped (a clipped value
+        would run while the record said the other). A calibrated one is checked where it is
+        calibrated (rollwing_ros.rig.rig.calibrated_friction)."""
+        for name in ("breakaway_moment", "sliding_moment"):
+            v = getattr(self, name)
+            if v is not None and not (math.isfinite(v) and v >= 0.0):
+                raise ConfigError(f"friction.{name} must be >= 0 and finite (got {v})")
+        b, s = self.breakaway_moment, self.sliding_moment
+        if b is not None and s is not None and s > b:
+            raise ConfigError(
+                f"friction.sliding_moment {s:g} N m is above friction.breakaway_moment {b:g} N m "
+                "(sliding friction cannot exceed breakaway)"
+            )
 
 
 @dataclass(frozen=True)
@@ -100,21 +116,42 @@ class TwinConfig:
 
 
 def twin_from_dict(raw: dict[str, Any] | None) -> TwinConfig:
-    """Parse the ``twin:`` mapping (absent keys take the defaults)."""
+    """Parse the ``twin:`` mapping (absent keys take the defaults). Values are typed
+    (rollwing_ros.config.yamlfile): a number must be a finite number, a sample count a whole
+    number; an unknown key is refused."""
     if raw is None:
         return TwinConfig()
+    if not isinstance(raw, dict):
+        raise ConfigError(f"twin must be a mapping (got {raw!r})")
     try:
-        fr = raw.get("friction", {})
-        tun = raw.get("tunnel", {})
-        sen = raw.get("r30a", {})
-        saf = raw.get("safety", {})
-        default_sensor = R30AModel()
-        unknown = set(sen) - set(R30AModel.__dataclass_fields__)
+        unknown = set(raw) - set(TwinConfig.__dataclass_fields__)
         if unknown:
-            raise ConfigError(f"twin.r30a: unknown keys {sorted(unknown)}")
+            raise ConfigError(f"twin: unknown keys {sorted(unknown)}")
+        fr = mapping(raw, "friction", ConfigError, "twin.")
+        tun = mapping(raw, "tunnel", ConfigError, "twin.")
+        sen = mapping(raw, "r30a", ConfigError, "twin.")
+        saf = mapping(raw, "safety", ConfigError, "twin.")
+        for section, got, known in (
+            ("friction", fr, FrictionSpec.__dataclass_fields__),
+            ("tunnel", tun, ("time_constant", "max_rate", "max_speed")),
+            ("r30a", sen, R30AModel.__dataclass_fields__),
+        ):
+            extra = set(got) - set(known)
+            if extra:
+                raise ConfigError(f"twin.{section}: unknown keys {sorted(extra)}")
+        default_sensor = R30AModel()
+        sensor: dict[str, Any] = {}
+        for k in sen:
+            if isinstance(getattr(default_sensor, k), int):
+                sensor[k] = integer(sen, k, 0, ConfigError, where="twin.r30a.")
+            else:
+                sensor[k] = number(sen, k, 0.0, ConfigError, where="twin.r30a.")
+        aero_model = raw.get("aero_model", "full")
+        if not isinstance(aero_model, str):
+            raise ConfigError(f"twin.aero_model must be full or rom (got {aero_model!r})")
         return TwinConfig(
-            aero_model=str(raw.get("aero_model", "full")),
-            rom_modes=int(raw.get("rom_modes", 64)),
+            aero_model=aero_model,
+            rom_modes=integer(raw, "rom_modes", 64, ConfigError, lo=1, where="twin."),
             roll_inertia=(
                 to_si(raw["roll_inertia"], ("kg*m^2",)) if "roll_inertia" in raw else None
             ),
@@ -132,17 +169,19 @@ def twin_from_dict(raw: dict[str, Any] | None) -> TwinConfig:
                 ),
                 start_speed=to_si(fr.get("start_speed", 10.3), ("m/s",)),
                 stop_speed=to_si(fr.get("stop_speed", 5.4), ("m/s",)),
-                calibration_gearing=float(fr.get("calibration_gearing", 0.0)),
+                calibration_gearing=number(
+                    fr, "calibration_gearing", 0.0, ConfigError, where="twin.friction."
+                ),
             ),
-            torsion_inertia=float(raw.get("torsion_inertia", 0.0)),
-            torsion_damping=float(raw.get("torsion_damping", 0.0)),
+            torsion_inertia=number(raw, "torsion_inertia", 0.0, ConfigError, where="twin."),
+            torsion_damping=number(raw, "torsion_damping", 0.0, ConfigError, where="twin."),
             tunnel=TunnelModel(
-                time_constant=float(tun.get("time_constant", 1.5)),
-                max_rate=float(tun.get("max_rate", 1.0)),
+                time_constant=number(tun, "time_constant", 1.5, ConfigError, where="twin.tunnel."),
+                max_rate=number(tun, "max_rate", 1.0, ConfigError, where="twin.tunnel."),
                 max_speed=to_si(tun.get("max_speed", 40.0), ("m/s",)),
             ),
             max_deflection=to_si(raw.get("max_deflection", 20.0), ("deg", "rad")),
-            r30a=R30AModel(**{k: type(getattr(default_sensor, k))(v) for k, v in sen.items()}),
+            r30a=R30AModel(**sensor),
             safety=_safety(saf),
         )
     except ConfigError:

@@ -295,7 +295,8 @@ SPECS: tuple[ParamSpec, ...] = (
     ),
     ParamSpec(
         "tunnel.max_speed",
-        "tunnel top speed (at run time it may only be lowered)",
+        "tunnel top speed: at most the rig configuration's (a hard limit), at start-up or at run "
+        "time",
         0.1,
         200.0,
         *_sub("tunnel", "max_speed"),
@@ -304,7 +305,8 @@ SPECS: tuple[ParamSpec, ...] = (
     ),
     ParamSpec(
         "max_deflection",
-        "control-surface deflection limit (at run time it may only be lowered)",
+        "control-surface deflection limit: at most the rig configuration's (a hard limit), at "
+        "start-up or at run time",
         1e-3,
         0.785,
         *_twin("max_deflection"),
@@ -508,10 +510,33 @@ NODE_PARAMS: tuple[NodeParam, ...] = (
 BY_NAME: dict[str, ParamSpec] = {spec.name: spec for spec in SPECS}
 
 
+#: The rig configuration's hard limits: a parameter may set them lower than the file, never
+#: higher (the interlock's over-speed trip and deflection clamp stand on them, rollwing_ros.rig.safety).
+HARD_LIMITS = ("tunnel.max_speed", "max_deflection")
+
+
 def apply(cfg: RigConfig, twin: TwinConfig, values: dict[str, Any]) -> tuple[RigConfig, TwinConfig]:
-    """The configuration with every given parameter value applied (validated by the dataclasses)."""
+    """The configuration with every given parameter value applied (validated by the dataclasses).
+
+    ``cfg`` and ``twin`` are the rig configuration file's: a value above one of its
+    :data:`HARD_LIMITS` is refused (ConfigError), as is a value of the wrong type.
+    """
+    for name in HARD_LIMITS:
+        if name in values:
+            ceiling = BY_NAME[name].get(cfg, twin)
+            v = values[name]
+            if isinstance(v, int | float) and not isinstance(v, bool) and v > ceiling:
+                raise ConfigError(
+                    f"{name} = {v:g} {BY_NAME[name].unit} is above the hard limit of {ceiling:g} "
+                    f"{BY_NAME[name].unit} of the rig configuration '{cfg.name}' (a parameter "
+                    "may only lower it; raise it in the configuration file)"
+                )
+    # the lattice's sizes at once: its memory bound is on their product, not on each step
+    sizes = {k: values[f"lattice.{k}"] for k in ("km", "kn", "n_wake") if f"lattice.{k}" in values}
+    if sizes:
+        cfg = replace(cfg, lattice=replace(cfg.lattice, **sizes))
     for spec in SPECS:
-        if spec.name in values:
+        if spec.name in values and spec.name.removeprefix("lattice.") not in sizes:
             cfg, twin = spec.put(cfg, twin, values[spec.name])
     return cfg, twin
 

@@ -17,6 +17,10 @@ Schema (units stated on every dimensional value)::
     repeats: 1
     command_surfaces: true             # false: another node (the gearing node) sets the surfaces
 
+Values are typed: a flag must be YAML's ``true`` or ``false`` (``"false"`` in quotes is a string,
+refused), a number a finite number (``.nan`` and ``.inf`` are refused), ``repeats`` a whole number
+of at least 1, and an unknown key is refused; each error names the file and the key.
+
 A profile is bounded as it loads: each branch, and the whole run ((up + down) x repeats), has at
 most :data:`MAX_POINTS` points, counted from start/stop/step before any list is built, so a typo such
 as ``step: 1e-9`` is refused at once instead of filling memory. Whether a valid profile fits a
@@ -34,7 +38,7 @@ from typing import Any
 import numpy as np
 
 from rollwing_ros.aeroelastic.units import to_si
-from rollwing_ros.config.yamlfile import read_mapping, resolve
+from rollwing_ros.config.yamlfile import boolean, integer, mapping, number, read_mapping, resolve
 
 #: The shipped profiles (package data, installed with the package).
 PROFILE_DIR = Path(__file__).resolve().parents[1] / "profiles"
@@ -48,6 +52,27 @@ MAX_POINTS = 2000
 #: The loader's sanity range of a speed, m/s (the rig's own top speed is checked by
 #: rollwing_ros.sweep.plan against the rig configuration).
 MAX_PROFILE_SPEED = 100.0
+
+
+#: The loader's range of the gearing ratio r = eta_le / eta_te: the sim node's parameter range
+#: (rollwing_ros.ros.rig_params, gearing_ratio); the paper's tests use -1, 0 and 1.
+MAX_GEARING_RATIO = 10.0
+
+#: The keys a profile may have (any other is a typo that would otherwise be ignored).
+KEYS = frozenset(
+    {
+        "name",
+        "eta_te",
+        "gearing_ratio",
+        "spring_locked",
+        "up",
+        "down",
+        "settle",
+        "stuck_threshold",
+        "repeats",
+        "command_surfaces",
+    }
+)
 
 
 class ProfileError(ValueError):
@@ -117,7 +142,9 @@ def _speeds(d: Any, what: str) -> tuple[float, ...]:
             raise ProfileError(
                 f"{what}: {len(d)} speeds listed exceeds the limit of {MAX_POINTS} points"
             )
-        vals = [float(v) for v in d]
+        vals = [
+            number({f"{what}[{i}]": v}, f"{what}[{i}]", 0.0, ProfileError) for i, v in enumerate(d)
+        ]
     elif isinstance(d, dict):
         start, stop, step = (to_si(d[k], ("m/s",)) for k in ("start", "stop", "step"))
         n = _ramp_count(start, stop, step, what)
@@ -176,22 +203,37 @@ def load_profile(path: str | Path) -> RampProfile:
     p = profile_path(path)
     raw = read_mapping(p, ProfileError)
     try:
-        s = raw.get("settle", {}) or {}
-        settle = SettleRule(**{k: float(v) for k, v in s.items()})
-        for k, v in settle.__dict__.items():
-            if not (math.isfinite(v) and v > 0.0):
-                raise ProfileError(f"settle.{k} must be positive (got {v})")
+        unknown = set(raw) - KEYS
+        if unknown:
+            raise ProfileError(f"unknown keys {sorted(unknown)} (a profile has {sorted(KEYS)})")
+        s = mapping(raw, "settle", ProfileError)
+        unknown = set(s) - set(SettleRule.__dataclass_fields__)
+        if unknown:
+            raise ProfileError(f"settle: unknown keys {sorted(unknown)}")
+        settle = SettleRule(
+            **{k: number(s, k, 0.0, ProfileError, positive=True, where="settle.") for k in s}
+        )
+        name = raw.get("name", p.stem)
+        if not isinstance(name, str):
+            raise ProfileError(f"name must be a string (got {name!r})")
+        for branch in ("up", "down"):
+            if branch not in raw:
+                raise ProfileError(
+                    f"{branch} is missing (a list of speeds or {{start, stop, step}})"
+                )
         prof = RampProfile(
-            name=str(raw.get("name", p.stem)),
+            name=name,
             eta_te=to_si(raw.get("eta_te", {"value": 5.0, "unit": "deg"}), ("rad", "deg")),
-            gearing_ratio=float(raw.get("gearing_ratio", 0.0)),
-            spring_locked=bool(raw.get("spring_locked", False)),
+            gearing_ratio=number(
+                raw, "gearing_ratio", 0.0, ProfileError, -MAX_GEARING_RATIO, MAX_GEARING_RATIO
+            ),
+            spring_locked=boolean(raw, "spring_locked", False, ProfileError),
             up=_speeds(raw["up"], "up"),
             down=_speeds(raw["down"], "down"),
             settle=settle,
-            stuck_threshold=float(raw.get("stuck_threshold", 0.05)),
-            repeats=int(raw.get("repeats", 1)),
-            command_surfaces=bool(raw.get("command_surfaces", True)),
+            stuck_threshold=number(raw, "stuck_threshold", 0.05, ProfileError, positive=True),
+            repeats=integer(raw, "repeats", 1, ProfileError, lo=1),
+            command_surfaces=boolean(raw, "command_surfaces", True, ProfileError),
         )
     except ProfileError as err:
         raise ProfileError(f"{p}: {err}") from err
@@ -203,6 +245,4 @@ def load_profile(path: str | Path) -> RampProfile:
         raise ProfileError(f"{p}: {err}") from err
     if not (math.isfinite(prof.eta_te) and abs(prof.eta_te) <= math.radians(45.0)):
         raise ProfileError(f"{p}: eta_te must lie within +-45 deg")
-    if not math.isfinite(prof.gearing_ratio):
-        raise ProfileError(f"{p}: gearing_ratio must be finite")
     return prof

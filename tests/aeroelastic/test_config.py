@@ -21,7 +21,7 @@ def test_config_units_are_kilogram_force() -> None:
 @pytest.mark.parametrize(
     "text,match",
     [
-        ("geometry: [1, 2]", "KeyError|TypeError|indices"),
+        ("geometry: [1, 2]\nstructure: {}\n", "geometry must be a mapping"),
         ("name: x\n", "geometry"),
         ("a: [unclosed", "YAML"),
     ],

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from rollwing_ros.aeroelastic.config import ConfigError
 from rollwing_ros.aeroelastic.friction import calibrate_friction
 from rollwing_ros.aeroelastic.rom import ReducedOrderStepper
 from rollwing_ros.aeroelastic.stepping import FullOrderStepper
@@ -114,16 +115,21 @@ def test_r30a_sign_follows_the_wing_through_the_friction_band_at_reversal(cfg, s
 def test_calibrated_friction_is_both_wings_at_rest_at_the_start_and_stop_speeds(cfg, rig) -> None:
     """Eqs. 24-25 with the total rolling moment of both wings: twice the paper's calibration
     (one wing) at the start speed for breakaway, at the stop speed for sliding; given moments win,
-    and sliding never exceeds breakaway."""
+    and a sliding moment above breakaway is refused, not clipped (issue 26)."""
     twin = rig.twin
     f = calibrated_friction(rig.steady, cfg, twin)
     assert f.breakaway == 2.0 * calibrate_friction(rig.steady, cfg, 10.3, 0.0)
     assert f.sliding == 2.0 * calibrate_friction(rig.steady, cfg, 5.4, 0.0)
     assert f == rig.friction and 0.0 < f.sliding < f.breakaway
     given = twin_from_dict(
-        {**cfg.extra["twin"], "friction": {"breakaway_moment": 0.01, "sliding_moment": 0.02}}
+        {**cfg.extra["twin"], "friction": {"breakaway_moment": 0.01, "sliding_moment": 0.005}}
     )
-    assert calibrated_friction(rig.steady, cfg, given) == DryFriction(0.01, 0.01)
+    assert calibrated_friction(rig.steady, cfg, given) == DryFriction(0.01, 0.005)
+    with pytest.raises(ConfigError, match=r"above friction\.breakaway_moment 0\.01 N m"):
+        twin_from_dict({"friction": {"breakaway_moment": 0.01, "sliding_moment": 0.02}})
+    above = twin_from_dict({**cfg.extra["twin"], "friction": {"sliding_moment": 0.5}})
+    with pytest.raises(ConfigError, match=r"sliding_moment 0.5 N m \(given\) is above friction"):
+        calibrated_friction(rig.steady, cfg, above)
 
 
 def test_state_reads_the_loop_state_slots(rig) -> None:

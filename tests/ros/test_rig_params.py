@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from rollwing_ros.aeroelastic.config import load_config
+from rollwing_ros.aeroelastic.config import ConfigError, load_config
 from rollwing_ros.rig.rig import CommandRejected, Rig
 from rollwing_ros.rig.safety import Interlock
 from rollwing_ros.rig.twin_config import twin_from_dict
@@ -88,3 +88,38 @@ def test_safety_settings_are_start_up_parameters(base) -> None:
     assert not any(rig_params.BY_NAME[n].runtime for n in names)
     _, twin2 = rig_params.apply(cfg, twin, {"safety.command_timeout": 0.0})
     assert twin2.safety.command_timeout == 0.0
+
+
+@pytest.mark.parametrize(
+    "name,value,limit",
+    [("tunnel.max_speed", 200.0, "40 m/s"), ("max_deflection", 0.5, "0.349066 rad")],
+)
+def test_a_parameter_may_lower_a_hard_limit_never_raise_it(
+    base, name: str, value: float, limit: str
+) -> None:
+    """Issue 26: tunnel.max_speed:=200 at start-up raised the rig's 40 m/s hard limit (the
+    interlock's over-speed trip stood on it). The file's value is the ceiling; lower is fine."""
+    cfg, twin = base
+    with pytest.raises(ConfigError, match=f"{name} = .* above the hard limit of {limit}"):
+        rig_params.apply(cfg, twin, {name: value})
+    lowered = rig_params.apply(cfg, twin, {name: value / 10})
+    assert rig_params.BY_NAME[name].get(*lowered) == value / 10
+    assert rig_params.apply(cfg, twin, {name: rig_params.BY_NAME[name].get(cfg, twin)})
+
+
+def test_an_in_range_lattice_beyond_the_memory_bound_is_refused_before_allocation(base) -> None:
+    """Issue 26: lattice.km 400, kn 200, n_wake 2000 are each in their parameter ranges, together
+    480,000 unknowns: a dense model of tens of TiB. Refused naming the sizes and the bound."""
+    cfg, twin = base
+    with pytest.raises(ConfigError, match=r"480000 unknowns .* above the bound of 4 GiB"):
+        rig_params.apply(cfg, twin, {"lattice.km": 400, "lattice.kn": 200, "lattice.n_wake": 2000})
+
+
+def test_the_lattice_sizes_are_checked_together(base) -> None:
+    """km 20, kn 100, n_wake 20 is 4000 unknowns, inside the bound; applied one at a time it
+    passed through km 20, kn 100, n_wake 80 (10,000 unknowns) and was refused."""
+    cfg, twin = base
+    cfg2, _ = rig_params.apply(
+        cfg, twin, {"lattice.km": 20, "lattice.kn": 100, "lattice.n_wake": 20}
+    )
+    assert (cfg2.lattice.km, cfg2.lattice.kn, cfg2.lattice.n_wake) == (20, 100, 20)

@@ -15,13 +15,32 @@ from rollwing_ros.sweep.profile import MAX_POINTS, PROFILE_DIR, ProfileError, lo
 @pytest.mark.parametrize(
     "text,match",
     [
-        ("name: x\n", "KeyError: 'up'"),
+        ("name: x\n", "up is missing"),
         ("up: [5, 10]\ndown: {start: 10, stop: 5, step: -1}\n", "step must be positive"),
         ("up: [5, 1000]\ndown: [5]\n", "outside 0..100"),
         ("up: [5]\ndown: [4]\nsettle: {window: 0}\n", "settle.window must be positive"),
         ("up: [5]\ndown: [4]\nrepeats: 0\n", "repeats"),
         ("up: [5\n", "not valid YAML"),
         ("up: [5]\ndown: [4]\neta_te: {value: 90, unit: deg}\n", "45 deg"),
+        # issue 26: typed values. A quoted "false" is a string (bool("false") ran the rigid case)
+        ('up: [5]\ndown: [4]\nspring_locked: "false"\n', "spring_locked must be true or false"),
+        ("up: [5]\ndown: [4]\nspring_locked: 0\n", "spring_locked must be true or false"),
+        ('up: [5]\ndown: [4]\ncommand_surfaces: "no"\n', "command_surfaces must be true or"),
+        ("up: [5]\ndown: [4]\nstuck_threshold: .nan\n", "stuck_threshold must be finite"),
+        ("up: [5]\ndown: [4]\nstuck_threshold: -0.1\n", "stuck_threshold must be positive"),
+        ('up: [5]\ndown: [4]\nstuck_threshold: "0.05"\n', "stuck_threshold must be a number"),
+        ("up: [5]\ndown: [4]\nrepeats: .inf\n", "repeats must be a whole number"),
+        ("up: [5]\ndown: [4]\nrepeats: 1.5\n", "repeats must be a whole number"),
+        ("up: [5]\ndown: [4]\nrepeats: true\n", "repeats must be a whole number"),
+        ("up: [5]\ndown: [4]\ngearing_ratio: .inf\n", "gearing_ratio must be finite"),
+        ("up: [5]\ndown: [4]\ngearing_ratio: 11\n", "gearing_ratio = 11 is outside -10..10"),
+        ("up: [5]\ndown: [4]\nsettle: {window: .nan}\n", "settle.window must be finite"),
+        ("up: [5]\ndown: [4]\nsettle: {windw: 1}\n", "settle: unknown keys \\['windw'\\]"),
+        ("up: [5]\ndown: [4]\nrepeat: 2\n", "unknown keys \\['repeat'\\]"),
+        ("up: [5, true]\ndown: [4]\n", r"up\[1\] must be a number"),
+        ("up: [5, .nan]\ndown: [4]\n", r"up\[1\] must be finite"),
+        ("up: {start: 4, stop: true, step: 1}\ndown: [4]\n", "True is not a number"),
+        ("name: 3\nup: [5]\ndown: [4]\n", "name must be a string"),
     ],
 )
 def test_malformed_profile_names_file_and_problem(tmp_path: Path, text: str, match: str) -> None:
