@@ -216,54 +216,62 @@ def verify_chunks(f: Path, summary: Any) -> Verified:
     counted: dict[int, int] = {}
     starts: list[int] = []
     ends: list[int] = []
+    n = f.stat().st_size
     with open(f, "rb") as fh:
-        data = fh.read()  # one read: a 1 GB file is in the page cache or read at disk speed
-    view = memoryview(data)
-    n = len(data)
-    for ci in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
-        pos, length = ci.chunk_start_offset, ci.chunk_length
-        at = f"{f}: chunk at offset {pos} (log time {ci.message_start_time}..{ci.message_end_time})"
-        why = (
-            "beyond the end of the file"
-            if pos + length > n
-            else _check_chunk(view[pos : pos + length])
-        )
-        per_channel: dict[int, int] = {}
-        for cid, off in ci.message_index_offsets.items():
-            if off + _INDEX_HEAD.size > n:
-                per_channel = {}
-                break
-            op, rec_len, index_cid, entries = _INDEX_HEAD.unpack_from(data, off)
-            if (
-                op != Opcode.MESSAGE_INDEX
-                or index_cid != cid
-                or entries % 16
-                or entries + 6 != rec_len
-            ):
-                per_channel = {}
-                break
-            per_channel[cid] = entries // 16
-        indexed = len(per_channel) == len(ci.message_index_offsets)
-        if why is not None:
-            lost = sum(per_channel.values())
-            out.problems.append(
-                f"{at}: {why}" + (f": its {lost} messages not counted" if indexed else "")
-            )
-            if not indexed or out.lost is None:
+        for ci in sorted(summary.chunk_indexes, key=lambda c: c.chunk_start_offset):
+            pos, length = ci.chunk_start_offset, ci.chunk_length
+            # The chunk and the message indexes after it, in one read (a chunk at a time: a
+            # 1 GB file is never held whole).
+            fh.seek(pos)
+            data = fh.read(length + ci.message_index_length)
+            view = memoryview(data)
+            at = f"{f}: chunk at offset {pos} (log time {ci.message_start_time}.."
+            at += f"{ci.message_end_time})"
+            why = "beyond the end of the file" if pos + length > n else _check_chunk(view[:length])
+            per_channel: dict[int, int] = {}
+            for cid, off in ci.message_index_offsets.items():
+                off -= pos
+                if off < length or off + _INDEX_HEAD.size > len(data):
+                    per_channel = {}
+                    break
+                op, rec_len, index_cid, entries = _INDEX_HEAD.unpack_from(data, off)
+                if (
+                    op != Opcode.MESSAGE_INDEX
+                    or index_cid != cid
+                    or entries % 16
+                    or entries + 6 != rec_len
+                ):
+                    per_channel = {}
+                    break
+                per_channel[cid] = entries // 16
+            indexed = len(per_channel) == len(ci.message_index_offsets)
+            if why is not None:
+                lost = sum(per_channel.values())
+                out.problems.append(
+                    f"{at}: {why}" + (f": its {lost} messages not counted" if indexed else "")
+                )
+                if not indexed or out.lost is None:
+                    out.lost = None
+                else:
+                    for cid, k in per_channel.items():
+                        out.lost[cid] = out.lost.get(cid, 0) + k
+                continue
+            if not indexed:
+                out.problems.append(f"{at}: its message index does not check")
                 out.lost = None
-            else:
-                for cid, k in per_channel.items():
-                    out.lost[cid] = out.lost.get(cid, 0) + k
-            continue
-        if not indexed:
-            out.problems.append(f"{at}: its message index does not check")
-            out.lost = None
-            continue
-        for cid, k in per_channel.items():
-            counted[cid] = counted.get(cid, 0) + k
-        if sum(per_channel.values()):
-            starts.append(ci.message_start_time)
-            ends.append(ci.message_end_time)
+                continue
+            for cid, k in per_channel.items():
+                counted[cid] = counted.get(cid, 0) + k
+            if sum(per_channel.values()):
+                starts.append(ci.message_start_time)
+                ends.append(ci.message_end_time)
+        if n >= 8 + _FOOTER.size:
+            fh.seek(n - 8 - _FOOTER.size)
+            _op, _len, summary_start, _offsets, crc = _FOOTER.unpack(fh.read(_FOOTER.size))
+            if crc and 0 < summary_start < n:
+                fh.seek(summary_start)
+                if zlib.crc32(fh.read(n - 8 - 4 - summary_start)) != crc:
+                    out.problems.append(f"{f}: summary CRC mismatch")
     if out.lost is not None:
         stats = summary.statistics.channel_message_counts
         for cid in set(stats) | set(counted) | set(out.lost):
@@ -276,10 +284,6 @@ def verify_chunks(f: Path, summary: Any) -> Verified:
                 )
                 out.lost = None
                 break
-    if n >= 8 + _FOOTER.size:
-        _op, _len, summary_start, _offsets, crc = _FOOTER.unpack_from(data, n - 8 - _FOOTER.size)
-        if crc and 0 < summary_start < n and zlib.crc32(view[summary_start : n - 8 - 4]) != crc:
-            out.problems.append(f"{f}: summary CRC mismatch")
     out.start_ns = min(starts) if starts else None
     out.end_ns = max(ends) if ends else None
     return out

@@ -15,6 +15,11 @@ from rollwing_ros.ros.launch import NodeProcess, NodeSpec
 
 pytestmark = pytest.mark.ros
 REF = Path(__file__).resolve().parents[2] / "bags" / "reference" / "ref_r0_flexible"
+#: The reference bag as recorded before issue 26, with an older SweepStatus (kept as a fixture:
+#: bags/reference is re-recorded with the current definitions; tests/fixtures/old_definitions).
+OLD_DEFINITIONS = (
+    Path(__file__).resolve().parents[1] / "fixtures" / "old_definitions" / "ref_r0_flexible"
+)
 
 
 def replay(tmp_path: Path, domain: int, bag: Path, *args: str) -> NodeProcess:
@@ -78,7 +83,7 @@ def test_replay_gives_same_messages_in_order_with_timing_and_qos(tmp_path: Path)
 
 
 def _damaged(tmp_path: Path, how: str) -> Path:
-    """A copy of the reference bag, damaged: 4 KB of random bytes in a chunk a third of the way
+    """A copy of the old-definition reference bag (the fixture), damaged: 4 KB of random bytes in a chunk a third of the way
     in, truncated at half its length, or empty."""
     import random
     import shutil
@@ -86,8 +91,8 @@ def _damaged(tmp_path: Path, how: str) -> Path:
     from mcap.reader import make_reader
 
     bag = tmp_path / how
-    shutil.copytree(REF, bag)
-    f = bag / f"{REF.name}_0.mcap"
+    shutil.copytree(OLD_DEFINITIONS, bag)
+    f = bag / f"{OLD_DEFINITIONS.name}_0.mcap"
     data = bytearray(f.read_bytes())
     if how == "damaged":
         with open(f, "rb") as fh:
@@ -108,14 +113,16 @@ def test_a_damaged_bag_plays_what_is_intact_and_says_what_was_skipped(
 ) -> None:
     """No traceback: the intact /diagnostics messages are played (from after the damage too),
     the skipped bytes are named, and the exit code is 1."""
+    from bag.mcap_intact import intact_messages
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.qos import QoSProfile
 
-    from rollwing_ros.bag.salvage import scan_bag
-
     bag = _damaged(tmp_path, how)
-    (sc,) = list(scan_bag(bag))
-    expected = [m.log_time for m in sc.messages if sc.topic_of(m) == "/diagnostics"]
+    # What is intact, by the mcap library's own reader, not the package's scanner (which the
+    # replayer reads through): a scanner bug shows as a difference.
+    original = OLD_DEFINITIONS / f"{OLD_DEFINITIONS.name}_0.mcap"
+    intact = intact_messages(bag / original.name, original)
+    expected = [t for topic, t in intact if topic == "/diagnostics"]
     domain = fresh_domain_id()
     with Graph(domain) as g:
         got = g.collect(DiagnosticArray, "/diagnostics", QoSProfile(depth=1000))
@@ -126,7 +133,7 @@ def test_a_damaged_bag_plays_what_is_intact_and_says_what_was_skipped(
     assert "Traceback" not in log
     assert "skipped" in log or "nothing to play" in log
     assert len(got) == len(expected)
-    full = sum(1 for _ in read_bag(REF, ["/diagnostics"]).topic("/diagnostics"))
+    full = sum(1 for _ in read_bag(OLD_DEFINITIONS, ["/diagnostics"]).topic("/diagnostics"))
     if how == "damaged":  # every chunk but one: the last diagnostics (after the damage) too
         assert 0 < full - len(expected) <= 3
     if how == "empty":
@@ -147,8 +154,9 @@ def _finish(g: Graph, play: NodeProcess) -> int:
 
 
 def test_a_topic_recorded_with_another_definition_is_not_played(tmp_path: Path) -> None:
-    """The reference bags' /sweep/status predates its 'reason' field: playing its bytes as the
-    installed type would decode garbage, so it is skipped by name (exit 1); /diagnostics plays."""
+    """The old-definition bag's /sweep/status predates its 'reason' field: playing its bytes as
+    the installed type would decode garbage, so it is skipped by name (exit 1); /diagnostics
+    plays."""
     from diagnostic_msgs.msg import DiagnosticArray
     from rclpy.qos import QoSProfile
 
@@ -156,11 +164,11 @@ def test_a_topic_recorded_with_another_definition_is_not_played(tmp_path: Path) 
     with Graph(domain) as g:
         got = g.collect(DiagnosticArray, "/diagnostics", QoSProfile(depth=1000))
         args = ("--topics", "/sweep/status", "/diagnostics", "--rate", "10")
-        code = _finish(g, replay(tmp_path, domain, REF, *args))
+        code = _finish(g, replay(tmp_path, domain, OLD_DEFINITIONS, *args))
     log = (tmp_path / "replay.log").read_text()
     assert code == 1
     assert "/sweep/status: not played, recorded with another definition" in log
-    assert len(got) == len(read_bag(REF, ["/diagnostics"]).topic("/diagnostics"))
+    assert len(got) == len(read_bag(OLD_DEFINITIONS, ["/diagnostics"]).topic("/diagnostics"))
 
 
 def test_replay_of_no_bag_exits_2(tmp_path: Path) -> None:
