@@ -8,7 +8,9 @@
 
 A command holds only for the twin's lease, so the tool keeps sending it while it holds (by
 default until Ctrl-C); when it stops, the watchdog runs the tunnel down and returns the surfaces
-to neutral. It runs on ROS_DOMAIN_ID. Exit 1 when the twin refuses, with its reason.
+to neutral. An emergency stop ends the hold: the tool stops sending and exits 1 naming the stop
+(after the reset, a new command starts the tunnel again). It runs on ROS_DOMAIN_ID. Exit 1 when
+the twin refuses, with its reason.
 (rollwing_ros.ros.command_tool)
 """
 

@@ -7,6 +7,12 @@ of rollwing_ros.aeroelastic.gearing through rollwing_ros.control.gearing_control
 switching, rate limits, safe hold on a NaN or stale airspeed), and /gearing/schedule latched.
 With ``wait_for_recorder:=NAME`` it sends no command until the node NAME (the recorder) is
 matched on its topics (rollwing_ros.ros.recorded), so the bag holds its first command.
+
+It watches /safety/status: on an emergency stop (or a trip), or a claim epoch other than the one
+its claim was granted in (a stop voided the claim), it stops sending and exits 1 with the reason:
+the reset of a stop restarts nothing (ISO 13850), so the gearing is started again after it, as a
+new claim. A status silent for ``twin_timeout`` s of wall time (it comes at least once a second)
+means the twin is gone or hung: exit 1 too.
 """
 
 from __future__ import annotations
@@ -18,7 +24,7 @@ from typing import Any
 
 import numpy as np
 from rclpy.node import Node
-from rollwing_msgs.msg import GearingSchedule, SurfaceCommand, TunnelState
+from rollwing_msgs.msg import GearingSchedule, SafetyStatus, SurfaceCommand, TunnelState
 from rollwing_msgs.srv import ClaimControl
 
 from rollwing_ros.aeroelastic import gearing
@@ -33,6 +39,14 @@ from rollwing_ros.ros.recorded import recorder_matched
 from rollwing_ros.ros.runner import run_node
 
 NODE_NAME = "rollwing_gearing"
+#: Wall seconds of silence on /safety/status after which the twin is taken for gone (it sends the
+#: status on every change and at least once a second).
+TWIN_TIMEOUT = 5.0
+
+
+class GearingStopped(RuntimeError):
+    """The gearing cannot go on: an emergency stop, a voided claim, a silent twin."""
+
 
 #: The gearing node's parameters (all read at start-up).
 PARAMS: tuple[NodeParam, ...] = (
@@ -76,6 +90,14 @@ PARAMS: tuple[NodeParam, ...] = (
         "",
         "send no command until this node (the recorder) is matched on our topics (empty: no wait)",
     ),
+    NodeParam(
+        "twin_timeout",
+        TWIN_TIMEOUT,
+        "exit 1 when the twin's /safety/status (at least once a second) is silent this long",
+        0.5,
+        600.0,
+        unit="s",
+    ),
 )
 
 CLI = NodeCli(
@@ -116,6 +138,10 @@ class GearingNode(Node):
         self.create_timer(0.25, self.check_stale)
         self.claim_client = self.create_client(ClaimControl, "tunnel/claim")
         self.claimed = False
+        self.epoch: int | None = None  # the claim epoch our claim was granted in
+        self.twin_timeout = float(v["twin_timeout"])
+        self.status_wall: float | None = None
+        self.create_subscription(SafetyStatus, "safety/status", self.on_safety, qos.LATCHED)
         self.sequence = 0
         self.wall_last = time.monotonic()
         self.holding = False
@@ -182,15 +208,47 @@ class GearingNode(Node):
         if self.claimed or not self.claim_client.service_is_ready():
             return
         self.claimed = True
-        req = ClaimControl.Request(controller=self.get_name(), surfaces=True, lease=5.0)
+        req = ClaimControl.Request(
+            controller=self.get_name(),
+            surfaces=True,
+            lease=5.0,
+            first_sequence=self.sequence + 1,
+        )
         self.claim_client.call_async(req).add_done_callback(self._claimed)
 
     def _claimed(self, future: Any) -> None:
         resp = future.result()
         if resp is not None and not resp.success:
             self.get_logger().error(f"claim of the surfaces refused: {resp.message}")
+        elif resp is not None:
+            self.epoch = int(resp.epoch)
+
+    def on_safety(self, msg: SafetyStatus) -> None:
+        """An emergency stop, or a status of another claim epoch than our claim's, stops the
+        gearing (raised out of the executor: exit 1 with the reason)."""
+        self.status_wall = time.monotonic()
+        if msg.state == SafetyStatus.STATE_ESTOP:
+            self.stop(f"emergency stop: {msg.reason}")
+        if self.epoch is not None and msg.claim_epoch != self.epoch:
+            self.stop(
+                f"the claim was voided by an emergency stop, since reset (claim epoch "
+                f"{self.epoch} -> {msg.claim_epoch})"
+            )
+
+    def stop(self, reason: str) -> None:
+        """Send nothing more: say why and leave (exit 1)."""
+        self.get_logger().error(f"gearing stopped, no command sent any more: {reason}")
+        raise GearingStopped(reason)
 
     def check_stale(self) -> None:
+        if self.status_wall is not None:
+            silent = time.monotonic() - self.status_wall
+            if silent > self.twin_timeout:
+                self.stop(
+                    f"the twin's /safety/status has been silent for {silent:.1f} s (it comes at "
+                    f"least once a second; twin_timeout {self.twin_timeout:g} s): the twin is "
+                    "gone or hung"
+                )
         self.claim_surfaces()
         gap = time.monotonic() - self.wall_last
         if gap > self.ctl.cfg.stale_timeout and not self.holding:
@@ -200,7 +258,9 @@ class GearingNode(Node):
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point (``argv`` as sys.argv: ``-h``/``--dump-params FILE`` before ``--ros-args``)."""
-    return run_node(GearingNode, NODE_NAME, argv, (ConfigError, ValueError), cli=CLI)
+    return run_node(
+        GearingNode, NODE_NAME, argv, (ConfigError, ValueError), (GearingStopped,), cli=CLI
+    )
 
 
 if __name__ == "__main__":

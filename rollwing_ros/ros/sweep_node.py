@@ -13,7 +13,11 @@ the rig configuration, then the limits in force that the twin reports on /safety
 exits 2 naming the field, the value and the limit. A command the rig rejects during the run
 (/safety/status names the controller and sequence number of the last rejected command) fails the
 sweep: it publishes a status with phase "failed" and the rig's reason, runs the tunnel down, and
-exits 1. Its result is labelled with what the rig applied (its /wing/state while the points were
+exits 1. So does an emergency stop (or a trip) on /safety/status, or a status whose claim epoch is
+not the one the sweep's claim was granted in (the stop voided the claim; the sweep sends nothing
+more: a reset restarts nothing), and a twin whose /safety/status falls silent for
+``twin_timeout`` s of wall time (it comes at least once a second): the twin is gone or hung. A
+sweep interrupted mid-run (SIGINT, SIGTERM) exits 130. Its result is labelled with what the rig applied (its /wing/state while the points were
 measured: rollwing_ros.sweep.applied), never with what the profile asked.
 
 With ``wait_for_recorder:=NAME`` it sends nothing until the node NAME (the recorder) subscribes
@@ -87,6 +91,11 @@ CLAIM_LEASE = 5.0
 #: subscribers on the graph to match before it is first sent.
 FAIL_LINGER = 0.3
 FAIL_MATCH_WAIT = 2.0
+#: Wall seconds of silence on /safety/status (the twin sends it on every change and at least
+#: once a second, also while it waits for a reader) after which the twin is taken for gone.
+TWIN_TIMEOUT = 5.0
+#: Exit code of a sweep interrupted before its result (SIGINT/SIGTERM), as a shell's 128 + 2.
+INTERRUPTED = 130
 
 
 class SweepFailed(RuntimeError):
@@ -133,6 +142,14 @@ PARAMS: tuple[NodeParam, ...] = (
         "send nothing until this node (the recorder) subscribes to each of our topics, matched, "
         "and to the rig's topics we read (empty: no wait)",
     ),
+    NodeParam(
+        "twin_timeout",
+        TWIN_TIMEOUT,
+        "fail when the twin's /safety/status (at least once a second) is silent this long",
+        0.5,
+        600.0,
+        unit="s",
+    ),
 )
 
 CLI = NodeCli(
@@ -157,6 +174,7 @@ class SweepNode(Node):
         self.profile: RampProfile = load_profile(source)
         require_runnable(self.profile, rig_limits(v["rig_config"]), source=source)
         self.recorder = str(v["wait_for_recorder"])
+        self.twin_timeout = float(v["twin_timeout"])
         self.span = float(v["span"])
         judge_rate = v["judge_rate"]
         if not (
@@ -188,6 +206,8 @@ class SweepNode(Node):
         self.lock_client = self.create_client(SetBool, "sim/lock_spring")
         self.claim_client = self.create_client(ClaimControl, "tunnel/claim")
         self.sequence = 0
+        self.epoch: int | None = None  # the claim epoch our claim was granted in
+        self.status_wall: float | None = None  # wall time of the last /safety/status
         self._last_sent: dict[type, tuple[Action, float]] = {}
         self.t_matched: float | None = None
         self.get_logger().info(f"profile '{self.profile.name}': {len(self.sweep.points)} points")
@@ -201,8 +221,20 @@ class SweepNode(Node):
             self.applied.update(msg.eta_te, msg.eta_le, msg.spring_locked)
 
     def on_safety(self, msg: SafetyStatus) -> None:
-        """The rig's limits in force (checked before the start) and its rejections."""
+        """The rig's limits in force (checked before the start), its rejections, an emergency
+        stop and the claim epoch."""
+        self.status_wall = time.monotonic()
         if self.failed or self.sweep.done:
+            return
+        if msg.state == SafetyStatus.STATE_ESTOP:
+            self.fail(f"emergency stop: {msg.reason}", run_down=False)
+            return
+        if self.epoch is not None and msg.claim_epoch != self.epoch:
+            self.fail(
+                f"the claim was voided by an emergency stop, since reset (claim epoch "
+                f"{self.epoch} -> {msg.claim_epoch})",
+                run_down=False,
+            )
             return
         if self.rejected_before is None:
             self.rejected_before = msg.commands_rejected
@@ -226,11 +258,13 @@ class SweepNode(Node):
                 f"the rig rejected command #{msg.last_rejected_sequence}: {msg.last_rejection}"
             )
 
-    def fail(self, reason: str) -> None:
-        """Stop the sweep: say why (log, status), run the tunnel down, release, then exit 1."""
+    def fail(self, reason: str, run_down: bool = True) -> None:
+        """Stop the sweep: say why (log, status), run the tunnel down and release (not after an
+        emergency stop: it runs the tunnel down and ended the claim, and a command then would
+        only be rejected), then exit 1."""
         self.failed = reason
         self.get_logger().error(f"sweep failed: {reason}")
-        if self.sweep.started:
+        if self.sweep.started and run_down:
             self.carry_out(SetAirspeed(0.0))
             self.carry_out(Claim(surfaces=self.profile.command_surfaces, release=True))
         self._failed_at = time.monotonic()
@@ -253,6 +287,24 @@ class SweepNode(Node):
             self._said_since = now
         elif now - self._said_since >= FAIL_LINGER:
             raise SweepFailed(self.failed)
+
+    def check_twin(self) -> None:
+        """Fail when the twin's status, once heard, has been silent for twin_timeout s."""
+        if self.status_wall is None or self.failed or self.sweep.done:
+            return
+        silent = time.monotonic() - self.status_wall
+        if silent > self.twin_timeout:
+            self.fail(
+                f"the twin's /safety/status has been silent for {silent:.1f} s (it comes at "
+                f"least once a second; twin_timeout {self.twin_timeout:g} s): the twin is gone "
+                "or hung",
+                run_down=False,
+            )
+
+    @property
+    def interrupted(self) -> bool:
+        """Started and not finished or failed: stopping now leaves the sweep incomplete."""
+        return self.sweep.started and not self.sweep.done and not self.failed
 
     def take_r30a(self) -> None:
         """The states and R30A samples that have arrived: the newest tunnel state, the first and
@@ -379,13 +431,21 @@ class SweepNode(Node):
             surfaces=action.surfaces,
             lease=CLAIM_LEASE,
             release=action.release,
+            first_sequence=0 if action.release else self.sequence + 1,
         )
-        self.claim_client.call_async(req).add_done_callback(self._claimed)
+        if not action.release:
+            self.claim_client.call_async(req).add_done_callback(self._claimed)
+        else:
+            self.claim_client.call_async(req)
 
     def _claimed(self, future: Any) -> None:
         resp = future.result()
-        if resp is not None and not resp.success and not self.sweep.done and not self.failed:
+        if resp is None:
+            return
+        if not resp.success and not self.sweep.done and not self.failed:
             self.fail(f"the rig refused the claim: {resp.message}")
+        elif resp.success:
+            self.epoch = int(resp.epoch)  # a status of another epoch: a stop voided the claim
 
     def publish_result(self, done: Finished) -> None:
         s = done.summary
@@ -462,6 +522,7 @@ def run(node: SweepNode, executor: SingleThreadedExecutor) -> None:
                     f"the supervising process (pid {parent.pid}) is gone: stopping"
                 )
                 return
+            node.check_twin()
         time.sleep(POLL_PERIOD)
 
 
@@ -471,16 +532,35 @@ SPINS_PER_PERIOD = 3
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point (``argv`` as sys.argv: ``-h``/``--dump-params FILE`` before ``--ros-args``)."""
-    return run_node(
+    """Entry point (``argv`` as sys.argv: ``-h``/``--dump-params FILE`` before ``--ros-args``).
+    A sweep stopped (SIGINT, SIGTERM) after it started and before its result exits
+    INTERRUPTED (130), not 0: its run is incomplete."""
+    interrupted: list[str] = []
+
+    def loop(node: SweepNode, executor: SingleThreadedExecutor) -> None:
+        try:
+            run(node, executor)
+        finally:
+            # (a signal ends the loop through rclpy's shutdown, or as KeyboardInterrupt)
+            if node.interrupted:
+                interrupted.append(node.sweep.phase)
+
+    code = run_node(
         SweepNode,
         NODE_NAME,
         argv,
         (ProfileError, PlanError, ValueError),
         (SweepFailed,),
-        loop=run,
+        loop=loop,
         cli=CLI,
     )
+    if interrupted and code == 0:
+        print(
+            f"{NODE_NAME}: interrupted mid-run ({interrupted[0]}): the sweep is incomplete",
+            file=sys.stderr,
+        )
+        return INTERRUPTED
+    return code
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@ that tell the truth, supervision, and SROS2 said honestly."""
 
 from __future__ import annotations
 
+import math
 import os
 import signal
 import subprocess
@@ -20,6 +21,7 @@ from rollwing_msgs.srv import ClaimControl
 
 from rollwing_ros.interfaces.stamps import header_seconds
 from rollwing_ros.ros import qos
+from rollwing_ros.ros.command_tool import KEEPALIVE
 from rollwing_ros.ros.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.launch import NodeProcess, NodeSpec, ros_env
 from rollwing_ros.ros.recorder import LINGER
@@ -67,6 +69,15 @@ def watch(g: Graph) -> tuple[list[TunnelState], list[SafetyStatus]]:
     )
 
 
+def run_down_time(u0: float, rate: float, tau: float, at_rest: float = 0.1) -> float:
+    """Seconds for the tunnel to run down from ``u0`` to ``at_rest`` m/s with the setpoint at 0,
+    by the tunnel's law (rollwing_ros/rig/tunnel_law.py: a first-order lag of time constant tau,
+    its slope limited to rate): du/dt = -min(u / tau, rate), so the slope limit holds down to
+    u = rate tau, and the lag decays the rest, u = rate tau exp(-t / tau)."""
+    knee = rate * tau
+    return max(u0 - knee, 0.0) / rate + tau * math.log(knee / at_rest)
+
+
 def test_a_killed_controller_leaves_the_tunnel_running_down(tmp_path: Path) -> None:
     domain = fresh_domain_id()
     sim = start_sim(tmp_path, domain)
@@ -93,7 +104,15 @@ def test_a_killed_controller_leaves_the_tunnel_running_down(tmp_path: Path) -> N
             ctl.kill()
         sim.stop()
     print(f"\nkilled controller at 25 m/s: tunnel at rest {t_safe:.2f} s of the twin's time later")
-    assert 2.0 < t_safe < 7.5
+    # The lease (2 s) runs from the last command the twin applied, which the tool sent at most
+    # KEEPALIVE (0.5 s) before the kill; then the run-down from 24.5-25 m/s at 10 m/s^2 through
+    # the 0.2 s lag (2.85-2.90 s). SLACK: a state period (20 ms), the delivery of the last state
+    # before the kill, and the tool's own wake-up being late under load.
+    lease, slack = 2.0, 0.2
+    rate, tau = QUICK_TUNNEL["tunnel.max_rate"], QUICK_TUNNEL["tunnel.time_constant"]
+    lo = lease - KEEPALIVE - slack + run_down_time(24.5, rate, tau)
+    hi = lease + run_down_time(25.0, rate, tau) + slack
+    assert lo < t_safe < hi, (lo, t_safe, hi)
     assert "watchdog: no fresh tunnel command" in sim.log()
 
 
@@ -133,6 +152,56 @@ def test_emergency_stop_runs_down_rejects_commands_until_reset(tmp_path: Path) -
     finally:
         sim.stop()
     assert "EMERGENCY STOP: emergency stop service" in sim.log()
+
+
+def test_resetting_an_emergency_stop_restarts_nothing(tmp_path: Path) -> None:
+    """Issue 26's reproduction: a holder (``rollwing-command --name holder tunnel 20``), an
+    emergency stop, the run-down, a reset. ISO 13850 / IEC 60204-1: resetting a stop does not
+    restart the machine. The holder stopped sending at the stop and exited 1 naming it; after the
+    reset the tunnel stays at rest, a command from the old holder without a new claim is rejected
+    with the reason, and a new command (a new claim) is taken. (Before: the holder kept sending
+    through the stop and its next command after the reset set 20 m/s again.)"""
+    domain = fresh_domain_id()
+    sim = start_sim(tmp_path, domain, **{"safety.estop_deceleration": 10.0})
+    holder = None
+    try:
+        with Graph(domain) as g:
+            tunnel, status = watch(g)
+            assert g.spin_until(lambda: bool(status), 20.0), sim.log()
+            holder = holding(domain, "--name", "holder", "tunnel", "20")
+            assert g.spin_until(lambda: tunnel and tunnel[-1].airspeed > 19.5, 30.0), sim.log()
+            assert status[-1].tunnel_owner == "holder" and status[-1].claim_epoch == 0
+            assert tool(domain, "estop").returncode == 0
+            code = holder.wait(timeout=10.0)
+            said = holder.stderr.read() if holder.stderr else ""
+            assert code == 1, said
+            assert "emergency stop (emergency stop service (tunnel/estop))" in said, said
+            assert len(said.strip().splitlines()) == 1 and "Traceback" not in said
+            assert g.spin_until(lambda: tunnel[-1].airspeed < 0.3, 30.0)  # the run-down
+            assert tool(domain, "reset").returncode == 0
+            assert g.spin_until(lambda: status[-1].claim_epoch == 2, 5.0)
+            tunnel.clear()
+            g.spin_for(3.0)
+            assert tunnel and all(m.airspeed_setpoint == 0.0 for m in tunnel)
+            assert max(m.airspeed for m in tunnel) < 0.3
+            # the old holder's next command, without a new claim: rejected, with the reason
+            rejected = status[-1].commands_rejected
+            g.send("/tunnel/command", TunnelCommand(airspeed_setpoint=20.0, controller="holder"))
+            assert g.spin_until(lambda: status[-1].commands_rejected > rejected, 5.0)
+            assert "claim the tunnel again" in status[-1].last_rejection
+            g.spin_for(0.5)
+            assert tunnel[-1].airspeed_setpoint == 0.0
+            # a new command after the reset: a new claim, taken
+            again = holding(domain, "--name", "holder", "tunnel", "5", "--hold", "1")
+            assert g.spin_until(lambda: tunnel[-1].airspeed_setpoint == 5.0, 20.0)
+            assert again.wait(timeout=30) == 0, again.stderr.read() if again.stderr else ""
+    finally:
+        if holder is not None and holder.poll() is None:
+            holder.kill()
+        sim.stop()
+    log = sim.log()
+    assert "emergency stop reset (claim epoch 2): nothing restarts" in log
+    assert "has not claimed the tunnel since the emergency stop was reset" in log
 
 
 def test_a_claim_shuts_out_other_controllers_until_released(tmp_path: Path) -> None:
@@ -188,11 +257,11 @@ def test_a_second_twin_on_the_domain_refuses_to_run(tmp_path: Path) -> None:
 
 
 def test_a_burst_of_ten_thousand_commands_is_fully_accounted_for(tmp_path: Path) -> None:
-    """Once the twin has a controller's commands, every one it sends after is applied, rejected
-    or counted as dropped (a gap in its sequence numbers). Before that, nothing can be counted:
-    a publisher that sees the twin's subscription may still be unknown to it (discovery is
-    matched on each side in its own time), and what it sends then never arrives, so the burst
-    starts after a first command has been seen (CI saw two such commands go uncounted)."""
+    """Every command the controller sends is applied, rejected or counted as dropped (a number
+    missing from its sequence), from its very first: the claim says the first number, so that a
+    command lost before any arrived counts too (a publisher that sees the twin's subscription may
+    still be unknown to it: discovery matches each side in its own time, and what it sends then
+    never arrives; before, 1-2 of such commands went uncounted)."""
     domain = fresh_domain_id()
     sim = start_sim(tmp_path, domain)
     n = 10_000
@@ -205,31 +274,29 @@ def test_a_burst_of_ten_thousand_commands_is_fully_accounted_for(tmp_path: Path)
                 "/tunnel/command",
                 QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE),
             )
+            claim = ClaimControl.Request(
+                controller="burst", tunnel=True, lease=600.0, first_sequence=1
+            )
+            assert g.spin_until(lambda: g.call(ClaimControl, "/tunnel/claim", claim).success, 20.0)
             assert g.spin_until(lambda: pub.get_subscription_count() > 0, 10.0)
+            g.spin_for(1.5)  # the counts go out once a second
 
             def accounted() -> int:
                 m = status[-1]
                 return m.commands_applied + m.commands_rejected + m.commands_dropped
 
-            # the same first command until the twin has it (a repeat is no gap)
-            first = TunnelCommand(airspeed_setpoint=0.0, controller="burst", sequence=1)
-            deadline = time.monotonic() + 20.0
-            while status[-1].commands_applied == 0 and time.monotonic() < deadline:
-                pub.publish(first)
-                g.spin_for(0.2)
-            assert status[-1].commands_applied > 0, status[-1]
-            g.spin_for(1.5)  # repeats in flight arrive; the counts go out once a second
-            before, applied_before = accounted(), status[-1].commands_applied
+            before = accounted()
             t0 = time.monotonic()
-            for k in range(2, n + 2):  # all invalid: beyond the tunnel's top speed
+            # at once: the first ones may leave before the twin knows this publisher
+            for k in range(1, n + 1):  # all invalid: beyond the tunnel's top speed
                 pub.publish(TunnelCommand(airspeed_setpoint=99.0, controller="burst", sequence=k))
             burst = time.monotonic() - t0
             # and one valid last command, so that a loss at the end would show as a gap too
-            pub.publish(TunnelCommand(airspeed_setpoint=0.0, controller="burst", sequence=n + 2))
-            assert g.spin_until(lambda: accounted() == before + n + 1, 30.0), status[-1]
+            pub.publish(TunnelCommand(airspeed_setpoint=0.0, controller="burst", sequence=n + 1))
+            assert g.spin_until(lambda: status[-1].commands_applied == 1, 30.0), status[-1]
             g.spin_for(1.5)
             m = status[-1]
-            assert accounted() == before + n + 1 and m.commands_applied == applied_before + 1
+            assert accounted() == before + n + 1, m
             log = sim.log()
     finally:
         sim.stop()
