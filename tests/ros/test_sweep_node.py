@@ -206,3 +206,86 @@ def test_a_command_rejected_mid_run_fails_the_sweep(tmp_path: Path) -> None:
     finally:
         sweep.stop()
         sim.stop()
+
+
+def _sweep_running(tmp_path: Path, domain: int, **sweep_params: object):
+    """A twin at twice real time and a sweep that has claimed the tunnel (and so begun)."""
+    sim, sweep = _run_sweep(tmp_path, domain, dict(sweep_params), time_scale=2.0)
+    sweep.start()
+    assert sweep.proc is not None
+    return sim, sweep
+
+
+def test_an_emergency_stop_fails_the_sweep_at_once_with_its_reason(tmp_path: Path) -> None:
+    """The sweep watches /safety/status: on an emergency stop it sends nothing more (before: it
+    went on sending, every command rejected, until one rejection failed it) and fails with the
+    stop's reason, exit 1."""
+    from rollwing_msgs.msg import SafetyStatus
+    from std_srvs.srv import Trigger
+
+    from rollwing_ros.ros import qos
+
+    domain = fresh_domain_id()
+    sim, sweep = _sweep_running(tmp_path, domain)
+    try:
+        with Graph(domain) as g:
+            status = g.collect(SafetyStatus, "/safety/status", qos.LATCHED)
+            assert g.spin_until(lambda: "claims the tunnel" in sim.log(), 60.0), sweep.log()
+            g.spin_for(1.0)
+            assert g.call(Trigger, "/tunnel/estop", Trigger.Request()).success
+            assert g.spin_until(lambda: not sweep.alive(), 30.0), sweep.log()
+            g.spin_for(2.0)  # anything it sent after the stop would be rejected and counted
+            m = status[-1]
+        assert sweep.proc is not None and sweep.proc.returncode == 1
+        log = sweep.log()
+        assert "sweep failed: emergency stop: emergency stop service (tunnel/estop)" in log, log
+        assert "Traceback" not in log
+        assert m.commands_rejected == 0 and m.commands_dropped == 0, m
+    finally:
+        sweep.stop()
+        sim.stop()
+
+
+def test_a_twin_that_dies_mid_run_fails_the_sweep(tmp_path: Path) -> None:
+    """The twin SIGKILLed mid-run: its status falls silent, and after twin_timeout the sweep
+    fails saying so, exit 1 (before: it waited for ever)."""
+    import os
+    import signal
+    import time
+
+    domain = fresh_domain_id()
+    sim, sweep = _sweep_running(tmp_path, domain, twin_timeout=2.0)
+    try:
+        with Graph(domain) as g:
+            assert g.spin_until(lambda: "claims the tunnel" in sim.log(), 60.0), sweep.log()
+            assert sim.proc is not None
+            os.kill(sim.proc.pid, signal.SIGKILL)
+            t_kill = time.monotonic()
+            assert g.spin_until(lambda: not sweep.alive(), 30.0), sweep.log()
+            took = time.monotonic() - t_kill
+        assert sweep.proc is not None and sweep.proc.returncode == 1
+        log = sweep.log()
+        assert "the twin's /safety/status has been silent for" in log and "Traceback" not in log
+        # twin_timeout after the last status (sent at most 1 s before the kill), the failed
+        # status repeated FAIL_LINGER, and the process's exit
+        assert 1.0 < took < 8.0, took
+    finally:
+        sweep.stop()
+        sim.stop()
+
+
+def test_a_sweep_interrupted_mid_run_exits_130(tmp_path: Path) -> None:
+    import signal
+
+    domain = fresh_domain_id()
+    sim, sweep = _sweep_running(tmp_path, domain)
+    try:
+        with Graph(domain) as g:
+            assert g.spin_until(lambda: "claims the tunnel" in sim.log(), 60.0), sweep.log()
+            assert sweep.proc is not None
+            sweep.proc.send_signal(signal.SIGINT)
+            assert sweep.proc.wait(timeout=30) == 130, sweep.log()
+        assert "interrupted mid-run" in sweep.log() and "Traceback" not in sweep.log()
+    finally:
+        sweep.stop()
+        sim.stop()
