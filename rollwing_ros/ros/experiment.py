@@ -28,6 +28,7 @@ from rollwing_ros.ros.launch import NodeProcess, NodeSpec, parse_assignments, st
 from rollwing_ros.ros.recorded import subscribes
 from rollwing_ros.ros.recorder import NODE_NAME as RECORDER
 from rollwing_ros.ros.recorder import recorded_count
+from rollwing_ros.ros.security import require_security
 from rollwing_ros.ros.supervision import supervised_env
 from rollwing_ros.sweep.plan import require_runnable, rig_limits
 from rollwing_ros.sweep.profile import load_profile, profile_path
@@ -104,6 +105,9 @@ def run(
     overrides = {"r30a.sample_rate": r30a_rate, **(sim_params or {})}
     config = (sim_params or {}).get("config")
     require_runnable(prof, rig_limits(config, overrides), source=profile)
+    # SROS2 asked for: Fast DDS asked once here, before any process or bag (SecurityRefused is a
+    # ValueError: one line, exit 2)
+    require_security("experiment")
     domain = int(os.environ.get("ROLLWING_DOMAIN_ID", 0)) or fresh_domain_id()
     logs = bag_dir.parent / f".{bag_dir.name}_logs"
     logs.mkdir(parents=True, exist_ok=True)
