@@ -31,6 +31,27 @@ SIM_TIME = {"own_clock": True, "time_scale": 0.0, "r30a_stream": "samples"}
 #: the watchdog).
 NO_WATCHDOG = {"safety.command_timeout": 0.0}
 
+#: Wall s from launch to the first R30A sample a subscriber gets. Its source: the twin's start
+#: measured by scripts/bench/bench_twin.py, 1.24 s on the idle machine and 2.91 s on a loaded day
+#: (docs/benchmarks/bench_twin.txt), i.e. up to 2.35 times slower under load; allowed 3 times
+#: the idle figure (3.7 s), plus discovery of the twin by this test's participant (0.34 s at most
+#: with the project's profile, rollwing_ros.ros.discovery). A twin that waited for its duplicate
+#: check's 6 s cap (DUPLICATE_WAIT) before publishing, or rebuilt its kernels (17 s), fails it.
+FIRST_SAMPLE_BOUND = 3.0 * 1.24 + 0.34 + 0.44  # 4.5 s
+#: The least sim-time speed-up at time_scale 0 with the per-sample stream. Source: the twin runs
+#: 77-120 times real time in the main job (README) with blocks; per sample each message costs
+#: about 50 us of the twin's CPU (rollwing_ros.ros.sim_node, FAST_CHUNK), 1000 per sim second,
+#: so about 20 times real time on a whole core, and at least a third of that on a loaded 2-core
+#: machine shared by three suites and this test's own subscriber. A twin kept at real time (the
+#: fault: pace_scale stuck at 1) measures at most (20 s + one 0.25 s chunk) / 20 s = 1.0125.
+MIN_SPEEDUP = 3.0
+#: The reliable stream's budget and the window it is counted over. NOT YET DERIVED (issue 26,
+#: item 8): the pacing (sim_node._pace) should hold the count to budget x wall time to within a
+#: chunk (250 samples) and a subscriber's burst, i.e. under 2167/s over 3 s, but one run measured
+#: 2186/s; until that is explained the old 15 % stays.
+BUDGET, RATE_WINDOW = 2000.0, 3.0
+RATE_BOUND = BUDGET * 1.15
+
 
 def start_sim(
     tmp_path: Path, domain: int, params: dict | None = None, params_file: str | None = None
@@ -70,7 +91,7 @@ def expected_roll_rate(u: float) -> float:
     return -float(s.p_bar[0]) * u / cfg.chord
 
 
-def test_publishes_within_two_seconds_and_takes_commands(tmp_path: Path) -> None:
+def test_publishes_within_its_start_bound_and_takes_commands(tmp_path: Path) -> None:
     R30AChannel, _, TunnelCommand, TunnelState, _ = msgs()
     domain = fresh_domain_id()
     t0 = time.monotonic()
@@ -81,8 +102,8 @@ def test_publishes_within_two_seconds_and_takes_commands(tmp_path: Path) -> None
             tunnel = g.collect(TunnelState, "/tunnel/state")
             assert g.spin_until(lambda: len(r30a) > 0, 10.0), sim.log()
             first = time.monotonic() - t0
-            # The 2 s target is a speed figure (scripts/bench/bench_twin.py); here: it starts promptly.
-            assert first < 6.0, f"first R30A sample {first:.2f} s after launch"
+            # (the 2 s target is bench_twin's idle figure; this bound allows a loaded machine)
+            assert first < FIRST_SAMPLE_BOUND, f"first R30A sample {first:.2f} s after launch"
             command(g, "/tunnel/command", TunnelCommand(airspeed_setpoint=5.0))
             assert g.spin_until(lambda: tunnel and tunnel[-1].airspeed > 0.5, 10.0)
             assert tunnel[-1].airspeed_setpoint == 5.0
@@ -187,10 +208,9 @@ def test_steady_roll_rate_stick_slip_and_sim_time(tmp_path: Path) -> None:
     print(
         f"\nsim-time speed-up {speedup:.1f}x; roll rate {measured:.4f} vs model {expected:.4f} rad/s"
     )
-    # Speed is measured by scripts/bench/bench_twin.py (docs/benchmarks/bench_twin.txt); this test
-    # shares two cores with its own subscriber and whatever else runs, so it asserts only the
-    # property: with time_scale 0 sim time runs faster than wall time.
-    assert speedup > 1.0
+    # Speed is measured by scripts/bench/bench_twin.py (docs/benchmarks/bench_twin.txt); this
+    # bound (MIN_SPEEDUP) is what a loaded machine still gives and real-time pacing cannot.
+    assert speedup > MIN_SPEEDUP
 
 
 def test_bad_commands_rejected_counted_and_twin_keeps_publishing(tmp_path: Path) -> None:
@@ -364,7 +384,7 @@ def test_reliable_streams_are_paced_to_max_reliable_rate(tmp_path: Path) -> None
     sim = start_sim(
         tmp_path,
         domain,
-        {**SIM_TIME, "reliable_sensors": True, "max_reliable_rate": 2000.0},
+        {**SIM_TIME, "reliable_sensors": True, "max_reliable_rate": BUDGET},
     )
     try:
         with Graph(domain) as g:
@@ -372,12 +392,13 @@ def test_reliable_streams_are_paced_to_max_reliable_rate(tmp_path: Path) -> None
             assert g.spin_until(lambda: len(got) > 0, 20.0), sim.log()
             g.spin_for(0.5)
             n0, w0 = len(got), time.monotonic()
-            g.spin_for(3.0)
+            g.spin_for(RATE_WINDOW)
             rate = (len(got) - n0) / (time.monotonic() - w0)
     finally:
         sim.stop()
-    print(f"\nreliable R30A stream paced at {rate:.0f} messages/s (budget 2000)")
-    assert 500.0 < rate < 2000.0 * 1.15
+    print(f"\nreliable R30A stream paced at {rate:.0f} messages/s (budget {BUDGET:g})")
+    # at or under the budget, to within the pacing's granularity (RATE_BOUND); and moving
+    assert 500.0 < rate < RATE_BOUND
 
 
 def test_interrupted_while_building_stops_without_a_traceback(tmp_path: Path) -> None:
