@@ -134,6 +134,9 @@ class GearingNode(Node):
         self.ctl = GearingController(sens, cfg.chord, settings)
         self.pub = self.create_publisher(SurfaceCommand, "surfaces/command", qos.RELIABLE)
         self.pub_schedule = self.create_publisher(GearingSchedule, "gearing/schedule", qos.LATCHED)
+        # (the status first: the executor serves a node's subscriptions in the order made, so
+        # that a stop is seen before the states that came with it make more commands)
+        self.create_subscription(SafetyStatus, "safety/status", self.on_safety, qos.LATCHED)
         self.create_subscription(TunnelState, "tunnel/state", self.on_tunnel, qos.SENSOR)
         self.create_timer(0.25, self.check_stale)
         self.claim_client = self.create_client(ClaimControl, "tunnel/claim")
@@ -141,7 +144,6 @@ class GearingNode(Node):
         self.epoch: int | None = None  # the claim epoch our claim was granted in
         self.twin_timeout = float(v["twin_timeout"])
         self.status_wall: float | None = None
-        self.create_subscription(SafetyStatus, "safety/status", self.on_safety, qos.LATCHED)
         self.sequence = 0
         self.wall_last = time.monotonic()
         self.holding = False
