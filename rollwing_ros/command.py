@@ -23,6 +23,7 @@ from rclpy.executors import ExternalShutdownException
 from rollwing_msgs.msg import SurfaceCommand, TunnelCommand
 
 from rollwing_ros.ros.command_tool import CommandFailed, Operator, hold_from, status_text
+from rollwing_ros.ros.security import check_security
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -46,6 +47,9 @@ def main(argv: list[str] | None = None) -> int:
     for name in ("estop", "reset", "status"):
         sub.add_parser(name)
     args = ap.parse_args(argv)
+    refused = check_security("command")
+    if refused is not None:
+        return refused
     try:
         op = Operator(args.name, timeout=args.timeout)
     except Exception as err:  # rclpy may fail to start (e.g. SROS2 asked for, see security)

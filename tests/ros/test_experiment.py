@@ -54,6 +54,11 @@ def test_short_experiment_leaves_bag_and_comparison(tmp_path: Path) -> None:
     surfaces = data.topic("/surfaces/command")
     sent = sorted(m.sequence for _, m in data.topic("/tunnel/command") + surfaces if m.controller)
     assert surfaces and sent == list(range(1, len(sent) + 1))
+    # every command is accounted for by the twin, and none counted lost (issue 26): the twin's
+    # last status, after the run, has applied + rejected + dropped = sent, with 0 dropped
+    status = read_bag(bag, ["/safety/status"]).topic("/safety/status")[-1][1]
+    counts = (status.commands_applied, status.commands_rejected, status.commands_dropped)
+    assert sum(counts) == len(sent) and status.commands_dropped == 0, (counts, len(sent))
     # the result is labelled with the surfaces the rig applied (its /wing/state while measuring)
     from rollwing_ros.interfaces.stamps import header_seconds
 

@@ -41,6 +41,7 @@ def test_fast_dds_is_asked_and_its_answer_reported(monkeypatch: pytest.MonkeyPat
         ["rollwing_ros.experiment"],
         ["rollwing_ros.sim_node"],
         ["rollwing_ros.recorder", "--output", "bags/x"],
+        ["rollwing_ros.command", "status"],
     ],
 )
 def test_enforce_is_one_line_and_exit_2_and_starts_nothing(
