@@ -11,6 +11,12 @@ rollwing_ros.ros.rig_params, -1 meaning "derived" or "calibrated" as there). The
     origin: 1797134244.2
     state_rate: 50.0
     parameters: {torsional_stiffness: 0.3138, friction.breakaway_moment: -1.0, ...}
+    in_force: {friction.breakaway_moment: 0.006199, friction.sliding_moment: 0.001918}
+
+``in_force`` gives the value the rig runs with for every parameter that ``parameters`` records
+as derived (-1): the friction moments calibrated from the start and stop speeds (Eqs. 24-25), in
+N m, so that the record carries exactly the values in force (issue 26). Records written before
+it have no ``in_force`` and read as an empty mapping.
 
 The twin republishes it whenever a run-time parameter change is accepted; a bag then holds one
 record per change, each stamped by its log time.
@@ -41,6 +47,7 @@ class RigDescription:
     origin: float
     state_rate: float
     parameters: dict[str, Any] = field(default_factory=dict)
+    in_force: dict[str, float] = field(default_factory=dict)
 
     def to_yaml(self) -> str:
         return yaml.safe_dump(
@@ -50,6 +57,7 @@ class RigDescription:
                 "origin": self.origin,
                 "state_rate": self.state_rate,
                 "parameters": dict(self.parameters),
+                "in_force": dict(self.in_force),
             },
             sort_keys=False,
         )
@@ -77,4 +85,11 @@ class RigDescription:
             raise DescriptionError(f"{TOPIC}: {err}") from err
         if not (math.isfinite(origin) and math.isfinite(rate) and rate > 0.0):
             raise DescriptionError(f"{TOPIC}: origin and state_rate must be finite (rate > 0)")
-        return cls(str(raw["config"]), seed, origin, rate, dict(params))
+        in_force = raw.get("in_force") or {}
+        if not isinstance(in_force, dict):
+            raise DescriptionError(f"{TOPIC}: in_force must be a mapping")
+        try:
+            in_force = {str(k): float(v) for k, v in in_force.items()}
+        except (TypeError, ValueError) as err:
+            raise DescriptionError(f"{TOPIC}: in_force: {err}") from err
+        return cls(str(raw["config"]), seed, origin, rate, dict(params), in_force)

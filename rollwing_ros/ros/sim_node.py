@@ -263,7 +263,17 @@ class SimNode(Node):
             self.publish_state(tunnel=tunnel, wing=wing)
 
     def publish_description(self) -> None:
-        """/rig/description: the twin's configuration, seed, time origin and every rig parameter."""
+        """/rig/description: the twin's configuration, seed, time origin and every rig parameter,
+        with the friction moments in force where the parameters say "calibrated" (-1)."""
+        friction = self.rig.friction
+        self.description.in_force = {
+            name: float(value)
+            for name, value in (
+                ("friction.breakaway_moment", friction.breakaway),
+                ("friction.sliding_moment", friction.sliding),
+            )
+            if self.description.parameters.get(name, -1.0) < 0.0
+        }
         msg = String(data=self.description.to_yaml())
         self.pub_description.publish(msg)
 
