@@ -75,7 +75,7 @@ def bad_bags(tmp_path_factory) -> dict[str, Path]:
     # the first 5 s of the bag's 15.5 are enough to be refused; 10 s to be calibrated on
     return {
         "no_tunnel": copy_bag(src, d / "no_tunnel", leave_out=("/tunnel/state",), seconds=5),
-        "no_r30a": copy_bag(src, d / "no_r30a", leave_out=("/r30a",), seconds=5),
+        "no_r30a": copy_bag(src, d / "no_r30a", leave_out=("/r30a", "/r30a/block"), seconds=5),
         "no_wing": copy_bag(src, d / "no_wing", leave_out=("/wing/state",), seconds=5),
         "other_rig": copy_bag(src, d / "other_rig", description=other, seconds=5),
         "other_value": copy_bag(

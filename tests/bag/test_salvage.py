@@ -20,7 +20,9 @@ from rollwing_ros.bag.__main__ import main as bag_tool
 from rollwing_ros.bag.reader import read_bag
 from rollwing_ros.bag.salvage import scan, scan_bag
 
-REF = Path(__file__).resolve().parents[2] / "bags" / "reference" / "ref_r0_flexible"
+#: The bag whose counts these tests know: the reference bag as recorded before issue 26, kept
+#: verbatim as a fixture (bags/reference is re-recorded when the interfaces change).
+REF = Path(__file__).resolve().parents[1] / "fixtures" / "old_definitions" / "ref_r0_flexible"
 MCAP = REF / "ref_r0_flexible_0.mcap"
 
 

@@ -17,6 +17,9 @@ REF = Path(__file__).resolve().parents[2] / "bags" / "reference"
 BAGS = sorted(p for p in REF.iterdir() if p.is_dir() and not p.name.startswith("."))
 TOPICS = {
     "/r30a": "rollwing_msgs/msg/R30AChannel",
+    "/r30a/block": "rollwing_msgs/msg/R30ABlock",
+    "/rig/description": "std_msgs/msg/String",
+    "/safety/status": "rollwing_msgs/msg/SafetyStatus",
     "/tunnel/state": "rollwing_msgs/msg/TunnelState",
     "/wing/state": "rollwing_msgs/msg/WingState",
     "/sweep/result": "rollwing_msgs/msg/SweepResult",
