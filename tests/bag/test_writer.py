@@ -175,3 +175,20 @@ def test_split_by_size(tmp_path: Path) -> None:
 def test_bad_writer_options_are_refused(tmp_path: Path, kwargs: dict, match: str) -> None:
     with pytest.raises(ValueError, match=match):
         BagWriter(tmp_path / "bad", **kwargs)
+
+
+@pytest.mark.parametrize("bag", BAGS, ids=lambda b: b.name)
+def test_reference_bags_carry_the_installed_definitions(bag: Path) -> None:
+    """Issue 26: the shipped bags replayed with exit 1 because their topics were recorded with
+    older definitions, which the replayer will not play. Every schema in them must have the
+    field layout of the installed interface of its type (the replayer's own check)."""
+    from rollwing_ros.bag.salvage import scan_bag
+    from rollwing_ros.interfaces.definitions import full_definition, layout
+
+    stale = [
+        schema.name
+        for scan in scan_bag(bag)
+        for schema in scan.schemas.values()
+        if layout(schema.data.decode()) != layout(full_definition(schema.name))
+    ]
+    assert stale == [], f"{bag.name}: re-record it (bags/README.md): {stale}"
