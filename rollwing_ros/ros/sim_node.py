@@ -453,7 +453,9 @@ class SimNode(Node):
         if wing:
             self.pub_wing.publish(self._wing_cdr.encode(sec, nanosec, *wing_values(s)))
 
-    def publish_diagnostics(self, wall_rate: float) -> None:
+    def publish_diagnostics(self, wall_rate: float, wall_now: float) -> None:
+        """/diagnostics; ``wall_rate``: R30A messages per wall second since the last one,
+        ``wall_now``: the twin's monotonic clock when ``published`` was read."""
         s = self.rig.state()
         d = DiagnosticStatus(name="rollwing_sim: rig", hardware_id="rollwing_twin")
         regime = ("stuck", "rolling", "diverged")[s.regime]
@@ -484,6 +486,8 @@ class SimNode(Node):
             "lambda_divergence": f"{self.rig.lambda_divergence[0]:.3f}",
             "r30a_published": str(self.published),
             "r30a_rate_hz": f"{wall_rate:.1f}",
+            "wall_clock_s": f"{wall_now:.6f}",
+            "taking_commands": "true" if self.checked_duplicates else "false",
             "rejected_tunnel": str(self.rejected["tunnel"]),
             "rejected_surfaces": str(self.rejected["surfaces"]),
             "rejected_parameters": str(self.rejected["parameters"]),
@@ -529,13 +533,16 @@ FLOW_POLL = 0.0002
 COMMAND_POLL_WAIT = 0.002
 
 
-def _pace(wall0: float, done: float, rate: float) -> bool:
+def _pace(wall0: float, done: float, rate: float, slack: float) -> bool:
     """Sleep until ``done`` units of progress since ``wall0`` match ``rate`` units per wall second;
-    True if more than a second behind (then the caller restarts the count: no catching up)."""
+    True if more than ``slack`` s behind (then the caller restarts the count: a lag beyond
+    ``slack`` is not caught up). Sim time keeps up with the wall after a short stall (slack 1 s);
+    a rate cap does not make up for a stall with a burst (slack 0), so that between any two
+    points of the loop it lets through at most rate x their wall time + one chunk."""
     delay = wall0 + done / rate - time.monotonic()
     if delay > 0.0:
         time.sleep(delay)
-    return delay < -1.0
+    return delay < -slack
 
 
 def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
@@ -581,15 +588,17 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
         if now >= next_diag:
             rate = (node.published - count0) / max(now - wall_c, 1e-9)
             count0, wall_c = node.published, now
-            node.publish_diagnostics(rate)
+            node.publish_diagnostics(rate, now)
             next_diag = now + node.diag_period
         # Pace sim time to time_scale; as fast as possible, an optional cap on the reliable
-        # streams (max_reliable_rate, R30A messages per wall second; 0: none).
+        # streams (max_reliable_rate, R30A messages per wall second; 0: none), never caught up:
+        # a twin behind it (after a stall, or at the end of its real-time start) starts its count
+        # again rather than bursting.
         if scale > 0.0:
-            behind = _pace(wall0, node.rig.time - sim0, scale)
+            behind = _pace(wall0, node.rig.time - sim0, scale, 1.0)
         else:
             behind = node.sensor_budget > 0.0 and _pace(
-                wall0, node.published - sent0, node.sensor_budget
+                wall0, node.published - sent0, node.sensor_budget, 0.0
             )
         if behind or scale != node.pace_scale:
             wall0, sim0, sent0 = time.monotonic(), node.rig.time, node.published

@@ -45,12 +45,28 @@ FIRST_SAMPLE_BOUND = 3.0 * 1.24 + 0.34 + 0.44  # 4.5 s
 #: machine shared by three suites and this test's own subscriber. A twin kept at real time (the
 #: fault: pace_scale stuck at 1) measures at most (20 s + one 0.25 s chunk) / 20 s = 1.0125.
 MIN_SPEEDUP = 3.0
-#: The reliable stream's budget and the window it is counted over. NOT YET DERIVED (issue 26,
-#: item 8): the pacing (sim_node._pace) should hold the count to budget x wall time to within a
-#: chunk (250 samples) and a subscriber's burst, i.e. under 2167/s over 3 s, but one run measured
-#: 2186/s; until that is explained the old 15 % stays.
-BUDGET, RATE_WINDOW = 2000.0, 3.0
-RATE_BOUND = BUDGET * 1.15
+#: The reliable stream's budget (max_reliable_rate, R30A messages per wall second) and what its
+#: mechanism lets through by construction. After each chunk sim_node.run sleeps until the
+#: messages published since its count began match BUDGET x the wall time since (sim_node._pace);
+#: a twin found behind that starts the count again from now rather than catching up (slack 0).
+#: So each chunk starts no earlier than the one before allows, and between any two points of the
+#: loop at most BUDGET x the wall time between them + one chunk go out. The test reads those
+#: points from the twin itself: each /diagnostics carries its count ("r30a_published") at its own
+#: clock ("wall_clock_s"), taken between a chunk and the pacing. A chunk at time_scale 0 is
+#: FAST_CHUNK = 0.25 s of sim time, which Rig.advance passes by less than one aerodynamic step (at
+#: most one sample period): at most 251 samples, a message each. The old check counted at a
+#: subscriber over 3 s, which also counts the backlog it had at the window's start; its derived
+#: 8 % (2,167/s) was exceeded once: 2,186/s, 558 messages over BUDGET x 3 s, one chunk and about
+#: 300 more, the size of the burst the twin made when its real-time start ended (see STALL).
+BUDGET = 2000.0
+CHUNK_MESSAGES = 251
+#: Wall s the twin is stopped (SIGSTOP) mid-run, as a loaded machine may stall it. The fault this
+#: finds: a twin that made up a lag of less than a second with a burst (slack 1 s, as the
+#: time_scale pacing has, where sim time should keep up with the wall) sends (STALL - a chunk's
+#: 0.125 s of sleep) x BUDGET >= 750 messages over BUDGET x wall time after the stall, and when
+#: its real-time start ends (SimNode.pace_scale 1 -> 0: the count it goes on with is at real
+#: time, half the budget) half that start's length x BUDGET, a few hundred.
+STALL = 0.5
 
 
 def start_sim(
@@ -375,8 +391,15 @@ def test_services_reset_and_lock_spring_and_params_file(tmp_path: Path) -> None:
 
 
 def test_reliable_streams_are_paced_to_max_reliable_rate(tmp_path: Path) -> None:
-    """As fast as possible with reliable sensors, the R30A stream stays at or under its budget, so
-    that a reader can take every message (the recorder's lossless test runs at the default)."""
+    """As fast as possible with reliable sensors, the R30A stream stays within its budget over
+    every window between two of the twin's /diagnostics (10 a second, over about 4 s, a stall of
+    STALL s in the middle), to within one chunk (CHUNK_MESSAGES), so that a reader can take every
+    message (the recorder's lossless test runs at the default). A twin that ignored the budget,
+    or made up for a stall or its real-time start with a burst, sends thousands over."""
+    import signal
+
+    from diagnostic_msgs.msg import DiagnosticArray
+
     R30AChannel, *_ = msgs()
     from rollwing_ros.ros.qos import SENSOR_RELIABLE
 
@@ -384,21 +407,50 @@ def test_reliable_streams_are_paced_to_max_reliable_rate(tmp_path: Path) -> None
     sim = start_sim(
         tmp_path,
         domain,
-        {**SIM_TIME, "reliable_sensors": True, "max_reliable_rate": BUDGET},
+        {
+            **SIM_TIME,
+            "reliable_sensors": True,
+            "max_reliable_rate": BUDGET,
+            "diagnostics_rate": 10.0,
+        },
     )
+    counts: list[tuple[float, int]] = []  # (the twin's wall clock, R30A messages published)
+
+    def count(arr: DiagnosticArray) -> None:
+        kv = {v.key: v.value for v in arr.status[0].values}
+        if kv["taking_commands"] == "true":  # as fast as possible (before: real time)
+            counts.append((float(kv["wall_clock_s"]), int(kv["r30a_published"])))
+
     try:
         with Graph(domain) as g:
             got = g.collect(R30AChannel, "/r30a", SENSOR_RELIABLE)
-            assert g.spin_until(lambda: len(got) > 0, 20.0), sim.log()
-            g.spin_for(0.5)
-            n0, w0 = len(got), time.monotonic()
-            g.spin_for(RATE_WINDOW)
-            rate = (len(got) - n0) / (time.monotonic() - w0)
+            g.node.create_subscription(DiagnosticArray, "/diagnostics", count, 10)
+            assert g.spin_until(lambda: len(got) > 0 and counts, 20.0), sim.log()
+            g.spin_for(2.0)
+            assert sim.proc is not None
+            sim.proc.send_signal(signal.SIGSTOP)
+            try:
+                time.sleep(STALL)
+            finally:
+                sim.proc.send_signal(signal.SIGCONT)
+            g.spin_for(2.0)
     finally:
         sim.stop()
-    print(f"\nreliable R30A stream paced at {rate:.0f} messages/s (budget {BUDGET:g})")
-    # at or under the budget, to within the pacing's granularity (RATE_BOUND); and moving
-    assert 500.0 < rate < RATE_BOUND
+    wall = np.array([w for w, _ in counts])
+    sent = np.array([n for _, n in counts], dtype=float)
+    # every pair of statuses i < j: published between them minus BUDGET x the wall time between
+    over = (sent[None, :] - sent[:, None]) - BUDGET * (wall[None, :] - wall[:, None])
+    worst = float(np.max(over[np.triu_indices(len(counts), k=1)]))
+    rate = (sent[-1] - sent[0]) / (wall[-1] - wall[0])
+    print(
+        f"\nreliable R30A stream: {rate:.0f} messages/s over {wall[-1] - wall[0]:.1f} s (budget "
+        f"{BUDGET:g}); most over budget x wall time between two statuses: {worst:.0f} messages "
+        f"(bound {CHUNK_MESSAGES})"
+    )
+    assert len(counts) >= 20, counts  # 10 a second for over 4 s
+    assert worst <= CHUNK_MESSAGES, worst
+    # and moving: a twin held far under its budget would not test it (and the subscriber has it)
+    assert rate > 0.5 * BUDGET and len(got) > BUDGET
 
 
 def test_interrupted_while_building_stops_without_a_traceback(tmp_path: Path) -> None:
