@@ -245,6 +245,54 @@ def test_malformed_ros_args_are_one_line_and_exit_2(module: str, case: str, tmp_
     assert not (tmp_path / "bag").exists()
 
 
+#: Start-up parameters the twin must refuse (issue 26, item 5), with what its one line must say:
+#: sliding friction above breakaway (it was clipped to the breakaway while /rig/description said
+#: 0.5), and a hard limit of the rig configuration raised (the over-speed trip stood on 200 m/s).
+REFUSED_AT_START = {
+    "sliding above breakaway": (
+        ["friction.sliding_moment:=0.5", "friction.breakaway_moment:=0.1"],
+        ["friction.sliding_moment 0.5 N m", "friction.breakaway_moment 0.1 N m"],
+    ),
+    "tunnel.max_speed above the hard limit": (
+        ["tunnel.max_speed:=200.0"],
+        ["tunnel.max_speed = 200 m/s", "hard limit of 40 m/s"],
+    ),
+    "max_deflection above the hard limit": (
+        ["max_deflection:=0.5"],
+        ["max_deflection = 0.5 rad", "hard limit of 0.349066 rad"],
+    ),
+}
+#: Wall s the refusal may take: it comes before the rig is built, 1.3-1.5 s after launch on the
+#: idle machine (Python, rclpy, the parameters); three times that and a margin for a loaded one.
+#: A twin that took the values would run on (until this timeout).
+REFUSAL_TIMEOUT = 30.0
+
+
+@pytest.mark.parametrize("case", REFUSED_AT_START)
+def test_the_twin_refuses_bad_start_up_parameters_in_one_line(case: str) -> None:
+    """The process, as a user starts it: exit 2, one line on stderr starting with the node's
+    name and naming the parameter and its value, no traceback, nothing started."""
+    assignments, named = REFUSED_AT_START[case]
+    args = [a for kv in assignments for a in ("-p", kv)]
+    try:
+        proc = subprocess.run(
+            [sys.executable, "-m", "rollwing_ros.sim_node", "--ros-args", *args],
+            env=ros_env(fresh_domain_id()),
+            capture_output=True,
+            text=True,
+            timeout=REFUSAL_TIMEOUT,
+        )
+    except subprocess.TimeoutExpired as err:
+        pytest.fail(f"the twin ran with {' '.join(args)} for {err.timeout:g} s: not refused")
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr.count("\n") == 1, proc.stderr
+    assert proc.stderr.startswith("rollwing_sim: "), proc.stderr
+    for text in named:
+        assert text in proc.stderr, proc.stderr
+    assert "Traceback" not in proc.stderr + proc.stdout
+    assert "rig '" not in proc.stderr + proc.stdout  # its "rig '...' ready" line: not built
+
+
 def test_rcl_reason_is_one_line_without_source_locations() -> None:
     err = RuntimeError(
         "failed to initialize rcl: Couldn't parse params file: '--params-file /x.yaml'. Error: "
