@@ -73,3 +73,54 @@ def test_an_emergency_stop_stops_the_gearing_with_its_reason(tmp_path: Path) -> 
     finally:
         node.stop()
         sim.stop()
+
+
+#: The gearing node's twin_timeout in the test (5 s by default), and when it must have exited
+#: after the twin is SIGKILLed. Source (rollwing_ros.ros.gearing_node, check_stale): the twin
+#: sends /safety/status at least once a second (rollwing_ros.ros.safety_services, after_step), so
+#: the last one came at most 1 s before the kill; the node looks every 0.25 s (its timer) and
+#: stops once the status has been silent for more than twin_timeout. So it exits between
+#: twin_timeout - 1 s and twin_timeout + 0.25 s after the kill, plus its own shutdown (0.1-0.2 s
+#: measured idle) within a margin of 1 s for a loaded machine. A node that did not watch the
+#: silence would run on: it holds its last command on a stale airspeed and never exits.
+TWIN_TIMEOUT = 2.0
+SILENCE_CHECK_PERIOD, EXIT_MARGIN = 0.25, 1.0
+
+
+def test_a_twin_that_dies_stops_the_gearing_after_twin_timeout(tmp_path: Path) -> None:
+    """The twin SIGKILLed under the gearing node: its /safety/status falls silent, and after
+    twin_timeout the node exits 1 with a line naming the silence, no traceback."""
+    import os
+    import signal
+    import time
+
+    from rollwing_ros.ros.experiment import twin
+
+    domain = fresh_domain_id()
+    sim = NodeProcess(twin({}), domain_id=domain, log_path=str(tmp_path / "sim.log")).start()
+    node = NodeProcess(
+        NodeSpec("rollwing_ros.gearing_node", parameters={"twin_timeout": TWIN_TIMEOUT}),
+        domain_id=domain,
+        log_path=str(tmp_path / "g.log"),
+    ).start()
+    try:
+        with Graph(domain) as g:
+            assert g.spin_until(lambda: "claims the surfaces" in sim.log(), 60.0), node.log()
+            g.spin_for(1.2)  # a status after the claim has reached the node (one a second)
+            assert node.alive(), node.log()
+            assert sim.proc is not None
+            os.kill(sim.proc.pid, signal.SIGKILL)
+            t_kill = time.monotonic()
+            bound = TWIN_TIMEOUT + SILENCE_CHECK_PERIOD + EXIT_MARGIN
+            assert g.spin_until(lambda: not node.alive(), bound + 5.0), node.log()
+            took = time.monotonic() - t_kill
+        assert node.proc is not None and node.proc.returncode == 1, node.log()
+        log = node.log()
+        assert "failed: the twin's /safety/status has been silent for" in log, log
+        assert f"twin_timeout {TWIN_TIMEOUT:g} s): the twin is gone or hung" in log, log
+        assert "Traceback" not in log
+        print(f"\ngearing node exited {took:.2f} s after the twin was killed")
+        assert TWIN_TIMEOUT - 1.0 < took < bound, took
+    finally:
+        node.stop()
+        sim.stop()
