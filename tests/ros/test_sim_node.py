@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from rclpy.qos import QoSProfile
+from rollwing_msgs.srv import ClaimControl
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
@@ -338,13 +339,23 @@ def test_divergence_trips_the_emergency_stop_and_is_reported_not_streamed(tmp_pa
             g.spin_for(1.0)
             assert wing[-1].airspeed < 0.5
             assert g.call(Trigger, "/tunnel/reset", Trigger.Request()).success
+            # the reset restarts nothing (issue 26): an unclaimed command is refused, and only a
+            # controller that claims after the reset is obeyed
             command(g, "/tunnel/command", TunnelCommand(airspeed_setpoint=5.0))
+            g.spin_for(1.0)
+            assert wing[-1].airspeed < 0.5
+            claim = ClaimControl.Request(controller="operator", tunnel=True, lease=60.0)
+            assert g.call(ClaimControl, "/tunnel/claim", claim).success
+            command(
+                g, "/tunnel/command", TunnelCommand(airspeed_setpoint=5.0, controller="operator")
+            )
             assert g.spin_until(lambda: wing[-1].airspeed > 4.0, 30.0)
             log = sim.log()
     finally:
         sim.stop()
     assert "EMERGENCY STOP: trip: torsional divergence at U" in log
     assert "rejected tunnel command: emergency stop" in log
+    assert "has not claimed the tunnel since the emergency stop was reset" in log
 
 
 def test_services_reset_and_lock_spring_and_params_file(tmp_path: Path) -> None:
