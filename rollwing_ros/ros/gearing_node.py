@@ -239,7 +239,10 @@ class GearingNode(Node):
 
     def stop(self, reason: str) -> None:
         """Send nothing more: say why and leave (exit 1)."""
-        self.get_logger().error(f"gearing stopped, no command sent any more: {reason}")
+        self.get_logger().error(
+            f"gearing stopped, no command sent any more: {reason} "
+            f"(sent {self.sequence} commands, the last #{self.sequence})"
+        )
         raise GearingStopped(reason)
 
     def check_stale(self) -> None:

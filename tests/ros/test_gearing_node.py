@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import re
+import time
 from pathlib import Path
 
 import pytest
@@ -43,6 +45,10 @@ def test_gearing_node_holds_on_nan_airspeed(tmp_path: Path) -> None:
     assert "no airspeed for" in log
 
 
+#: Wall seconds within which the gearing node must have exited after an emergency stop.
+STOP_MARGIN = 3.0
+
+
 def test_an_emergency_stop_stops_the_gearing_with_its_reason(tmp_path: Path) -> None:
     """The gearing node watches /safety/status: on an emergency stop it sends nothing more and
     exits 1 naming the stop (before: it kept commanding the surfaces, every command rejected,
@@ -62,14 +68,25 @@ def test_an_emergency_stop_stops_the_gearing_with_its_reason(tmp_path: Path) -> 
             status = g.collect(SafetyStatus, "/safety/status", qos.LATCHED)
             assert g.spin_until(lambda: "claims the surfaces" in sim.log(), 60.0), node.log()
             assert g.call(Trigger, "/tunnel/estop", Trigger.Request()).success
+            stopped = time.monotonic()
             assert g.spin_until(lambda: not node.alive(), 20.0), node.log()
+            took = time.monotonic() - stopped
             g.spin_for(1.5)
         assert node.proc is not None and node.proc.returncode == 1
         log = node.log()
         assert "failed: emergency stop: emergency stop service (tunnel/estop)" in log, log
         assert "Traceback" not in log
-        # (at most the few commands sent before the stop's status reached it are rejected)
-        assert status[-1].commands_rejected < 10, status[-1]
+        # It stops at once: the twin publishes the stop's status on the change (latched), and the
+        # node serves the status before the states (one command per state). Bound: the status's
+        # delivery and the node's exit, 0.1-0.3 s measured idle, within STOP_MARGIN on a loaded
+        # machine; a node that kept commanding would never exit.
+        assert took < STOP_MARGIN, f"the node exited {took:.2f} s after the stop"
+        # every command it sent is accounted for by the twin: applied, rejected (those sent
+        # before the stop's status reached it) or dropped
+        sent = int(re.search(r"sent (\d+) commands", log).group(1))  # type: ignore[union-attr]
+        last = status[-1]
+        accounted = last.commands_applied + last.commands_rejected + last.commands_dropped
+        assert sent > 0 and accounted == sent, (sent, last)
     finally:
         node.stop()
         sim.stop()
