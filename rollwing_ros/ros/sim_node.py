@@ -557,12 +557,18 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
     next_spin = next_commands = wall0
     count0, wall_c = node.published, wall0
     rate = 0.0
+    last_scale = node.pace_scale
     while rclpy.ok():
         node.check_duplicates()
         if node.parent.gone():
             run_down_and_exit(node)
             return
         scale = node.pace_scale
+        if scale != last_scale:
+            # a new pace (the end of the real-time start, or a time_scale change): the count
+            # starts again here, not from a count kept at the old pace (a burst to catch up)
+            wall0, sim0, sent0 = time.monotonic(), node.rig.time, node.published
+            last_scale = scale
         if node.held_by is None or time.monotonic() >= next_commands:
             # after every chunk; while the twin waits for a reader, every COMMAND_POLL_WAIT
             node.poll_commands()
@@ -600,7 +606,7 @@ def run(node: SimNode, executor: SingleThreadedExecutor) -> None:
             behind = node.sensor_budget > 0.0 and _pace(
                 wall0, node.published - sent0, node.sensor_budget, 0.0
             )
-        if behind or scale != node.pace_scale:
+        if behind:
             wall0, sim0, sent0 = time.monotonic(), node.rig.time, node.published
 
 
