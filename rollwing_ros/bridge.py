@@ -7,7 +7,7 @@ and surfaces, diagnostics, safety and sweep status). One channel per ROS topic (
 schemas), subscribed on ROS only while a client subscribes to it; best-effort QoS (latched topics
 transient local), bounded queues that drop their oldest message: a slow viewer never slows the
 twin. Exit codes: 0 stopped by SIGINT; 143 stopped by SIGTERM; 2 a bad option or a port in use.
-See rollwing_ros.ros.bridge.
+See rollwing_ros.ros.nodes.bridge.
 """
 
 from __future__ import annotations
@@ -15,7 +15,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-from rollwing_ros.ros.bridge import DEFAULT_HOST, DEFAULT_NICE, DEFAULT_PORT, DEFAULT_QUEUE, serve
+from rollwing_ros.ros.nodes.bridge import (
+    DEFAULT_HOST,
+    DEFAULT_NICE,
+    DEFAULT_PORT,
+    DEFAULT_QUEUE,
+    serve,
+)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -26,7 +26,7 @@ import sys
 from pathlib import Path
 
 from rollwing_ros.calibration.parameters import DEFAULT_FIT
-from rollwing_ros.ros.calibrate_job import run
+from rollwing_ros.ros.jobs.calibrate_job import run
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -11,7 +11,7 @@ default until Ctrl-C); when it stops, the watchdog runs the tunnel down and retu
 to neutral. An emergency stop ends the hold: the tool stops sending and exits 1 naming the stop
 (after the reset, a new command starts the tunnel again). It runs on ROS_DOMAIN_ID. Exit 1 when
 the twin refuses, with its reason.
-(rollwing_ros.ros.command_tool)
+(rollwing_ros.ros.jobs.command_tool)
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ import sys
 from rclpy.executors import ExternalShutdownException
 from rollwing_msgs.msg import SurfaceCommand, TunnelCommand
 
-from rollwing_ros.ros.command_tool import CommandFailed, Operator, hold_from, status_text
-from rollwing_ros.ros.security import check_security
+from rollwing_ros.ros.jobs.command_tool import CommandFailed, Operator, hold_from, status_text
+from rollwing_ros.ros.plumbing.security import check_security
 
 
 def main(argv: list[str] | None = None) -> int:

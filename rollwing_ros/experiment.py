@@ -3,7 +3,7 @@
 ``python -m rollwing_ros.experiment [--profile r0_flexible] [--name NAME] [--r30a-rate HZ]``
 
 Starts the sim node (owning the clock, as fast as it can), the recorder and the sweep controller
-as separate processes on a private ROS domain (rollwing_ros.ros.experiment), runs the ramp
+as separate processes on a private ROS domain (rollwing_ros.ros.jobs.experiment), runs the ramp
 profile, stops everything cleanly, and runs the comparison on the bag (rollwing_ros.analysis).
 Leaves bags/<name>/ (metadata.yaml, <name>_0.mcap) with comparison.png/.md/.json. A progress line
 shows phase, airspeed and roll rate. A process that fails stops the others, reported with its log.
@@ -17,8 +17,8 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-from rollwing_ros.ros.experiment import ExperimentFailed, run, sim_parameters
-from rollwing_ros.ros.launch import parse_assignments
+from rollwing_ros.ros.jobs.experiment import ExperimentFailed, run, sim_parameters
+from rollwing_ros.ros.plumbing.launch import parse_assignments
 from rollwing_ros.sweep.profile import ProfileError, load_profile, shipped_profiles
 
 

@@ -8,8 +8,8 @@ chunks hold. While it runs it reports what is in the bag on /diagnostics (status
 ``rollwing_recorder``). Exit codes: 0 stopped by SIGINT or --duration; 143 stopped by SIGTERM (the
 bag finalised too); 2 an output that exists or a bad option. Flow control: it reports its progress
 on the twin's R30A stream on /flow/credit, so the twin runs no faster than it records
-(rollwing_ros.ros.flow; --no-flow-control leaves that out). A bag left by a killed recorder:
-``python -m rollwing_ros.bag info|reindex|recover``. See rollwing_ros.ros.recorder.
+(rollwing_ros.ros.plumbing.flow; --no-flow-control leaves that out). A bag left by a killed recorder:
+``python -m rollwing_ros.bag info|reindex|recover``. See rollwing_ros.ros.nodes.recorder.
 """
 
 from __future__ import annotations
@@ -17,7 +17,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from rollwing_ros.ros.recorder import record
+from rollwing_ros.ros.nodes.recorder import record
 
 
 def main(argv: list[str] | None = None) -> int:

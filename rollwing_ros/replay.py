@@ -12,7 +12,7 @@ sample's time, in stamp order, as a consumer of /r30a would see them live; --top
 takes the blocks too. Without it blocks replay as blocks.
 
 Exit codes: 0 everything played; 1 something was skipped (or nothing could be played); 2 no such
-bag or a bad option. See rollwing_ros.ros.replayer.
+bag or a bad option. See rollwing_ros.ros.nodes.replayer.
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from rollwing_ros.ros.replayer import play
+from rollwing_ros.ros.nodes.replayer import play
 
 
 def main(argv: list[str] | None = None) -> int:

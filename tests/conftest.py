@@ -8,7 +8,7 @@ import pytest
 from installation import Installation
 
 from rollwing_ros.aero.uvlm import VortexLattice
-from rollwing_ros.ros.discovery import use_fast_discovery
+from rollwing_ros.ros.plumbing.discovery import use_fast_discovery
 from rollwing_ros.validation import aero_cases
 
 # The test process's own participants (Graph, and tests that initialise rclpy themselves) use the

@@ -18,7 +18,7 @@ from rollwing_ros.calibration.stick_model import StickModel, starting_point
 from rollwing_ros.config.params_file import read_params_file
 from rollwing_ros.interfaces.rig_description import RigDescription
 from rollwing_ros.rig.twin_config import twin_from_dict
-from rollwing_ros.ros import rig_params
+from rollwing_ros.ros.nodes import rig_params
 
 BAGS = sorted(p for p in REF.iterdir() if p.is_dir())
 

@@ -88,7 +88,7 @@ def test_the_package_data_is_installed(installed: tuple[Installation, Path]) -> 
     inst, work = installed
     code = (
         "from rollwing_ros.sweep.profile import shipped_profiles, PROFILE_DIR;"
-        "from rollwing_ros.ros.bridge import layout_path;"
+        "from rollwing_ros.ros.nodes.bridge import layout_path;"
         "from rollwing_ros.aeroelastic.config import load_config;"
         "from rollwing_ros.calibration.speeds import PAPER_SPEEDS;"
         "print(PROFILE_DIR, layout_path().is_file(), load_config('numerical_study') is not None,"

@@ -102,7 +102,26 @@ def test_the_sweep_controller_starts_without_the_compiler() -> None:
     import subprocess
     import sys
 
-    code = "import sys, rollwing_ros.ros.sweep_node; print(sorted(m for m in sys.modules if m.split('.')[0] in ('numba', 'scipy', 'matplotlib')))"
+    code = "import sys, rollwing_ros.ros.nodes.sweep_node; print(sorted(m for m in sys.modules if m.split('.')[0] in ('numba', 'scipy', 'matplotlib')))"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "[]", out.stdout
+
+
+#: Inside ros/, inside out: the plumbing imports no node and no job, a node no job.
+ROS_FOLDERS = ("plumbing", "nodes", "jobs")
+
+
+@pytest.mark.parametrize("folder", ROS_FOLDERS)
+def test_ros_plumbing_nodes_and_jobs_import_inwards_only(folder: str) -> None:
+    allowed = set(ROS_FOLDERS[: ROS_FOLDERS.index(folder) + 1])
+    for f in (PKG / "ros" / folder).rglob("*.py"):
+        used = {
+            m.split(".")[2]
+            for m in imports(f)
+            if m.startswith("rollwing_ros.ros.") and len(m.split(".")) > 2
+        }
+        assert used <= allowed, f"{f.relative_to(PKG)} imports ros/{sorted(used - allowed)}"
+    assert not [p.name for p in (PKG / "ros").glob("*.py") if p.name != "__init__.py"], (
+        "ros/ holds only its folders: plumbing, nodes and jobs"
+    )

@@ -49,7 +49,7 @@ INSENSITIVE = 1e-7
 
 @dataclass
 class FitResult:
-    """What calibrate found (parameter names as rollwing_ros.ros.rig_params has them)."""
+    """What calibrate found (parameter names as rollwing_ros.ros.nodes.rig_params has them)."""
 
     start: dict[str, float]
     values: dict[str, float]

@@ -1,5 +1,5 @@
 """The parameters calibration can identify, by their sim-node parameter names
-(rollwing_ros.ros.rig_params), with units, bounds and where each one's default comes from."""
+(rollwing_ros.ros.nodes.rig_params), with units, bounds and where each one's default comes from."""
 
 from __future__ import annotations
 

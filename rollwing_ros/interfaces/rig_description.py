@@ -4,7 +4,7 @@ rig parameter's value.
 
 The twin stamps everything ``origin + sim time``; a shadow replay or a calibration of the bag
 rebuilds the same twin from this record (rig parameters by the names of
-rollwing_ros.ros.rig_params, -1 meaning "derived" or "calibrated" as there). The record is YAML::
+rollwing_ros.ros.nodes.rig_params, -1 meaning "derived" or "calibrated" as there). The record is YAML::
 
     config: experimental_rig
     seed: 0

@@ -1,5 +1,5 @@
 """What /tunnel/state and /wing/state carry of a rig state (rollwing_ros.rig.rig.RigState), in
-their fields' order: the twin publishes these values (rollwing_ros.ros.sim_node), a shadow replay
+their fields' order: the twin publishes these values (rollwing_ros.ros.nodes.sim_node), a shadow replay
 records them as columns (rollwing_ros.shadow_replay.run), and bags are read for these fields
 (rollwing_ros.bag.columns). Roll quantities in REP 103 (positive right wing down). It imports no
 rig model (rollwing_ros.rig.signs), so that the bag tools start without the kernels."""

@@ -12,7 +12,7 @@ which writes the summary. A run that fails is reported with its cause; the other
 
 Domains: run k of a campaign gets ROS domain 1 + (base + k) mod 100, ``base`` drawn once per
 campaign, so that concurrent runs of a campaign never share one (there are at most 100 runs);
-discovery is limited to the local host (rollwing_ros.ros.launch), so runs on different machines
+discovery is limited to the local host (rollwing_ros.ros.plumbing.launch), so runs on different machines
 cannot meet either.
 """
 

@@ -6,7 +6,7 @@ YAML)::
     {config: experimental_rig, seed: 0, origin: 0.0, state_rate: 100.0,
      parameters: {torsional_stiffness: 0.3138, r30a.sample_rate: 1000.0, ...}}
 
-The twin is built as the sim node builds it (rollwing_ros.ros.sim_node.SimNode.__init__):
+The twin is built as the sim node builds it (rollwing_ros.ros.nodes.sim_node.SimNode.__init__):
 ``cfg = load_config(config)``, ``twin = twin_from_dict(cfg.extra.get("twin"))``, then every
 parameter in force applied with ``rig_params.apply``. A ROS 2 params file (``--params-file``)
 overrides on top; its names are checked as the node checks its overrides: an unknown name is an
@@ -31,8 +31,8 @@ import yaml
 from rollwing_ros.aeroelastic.config import ConfigError, RigConfig, load_config
 from rollwing_ros.config import params_file
 from rollwing_ros.rig.twin_config import TwinConfig, twin_from_dict
-from rollwing_ros.ros import rig_params
-from rollwing_ros.ros.node_params import NodeParam
+from rollwing_ros.ros.nodes import rig_params
+from rollwing_ros.ros.plumbing.node_params import NodeParam
 
 #: The configuration of a bag without a description (the sim node's default ``config``).
 DEFAULT_CONFIG = next(str(p.default) for p in rig_params.NODE_PARAMS if p.name == "config")

@@ -2,7 +2,7 @@
 
 rollwing_ros.bag.writer.BagWriter (rosbag2 MCAP: full ros2msg schemas, offered QoS, type hashes,
 metadata.yaml), one message per sample as the sim node publishes them: the R30A channel serialised
-in batches with rollwing_ros.ros.cdr_batch.R30ACdr (as SimNode.publish_chunk does), the tunnel and
+in batches with rollwing_ros.ros.plumbing.cdr_batch.R30ACdr (as SimNode.publish_chunk does), the tunnel and
 wing state with rclpy's serialize_message on messages filled as SimNode.publish_state fills them,
 the commands as their senders sent them (header stamp, controller, sequence), /safety/status at
 the start and at every change of the interlock, and ``/rig/description`` (std_msgs/String, latched)
@@ -35,7 +35,7 @@ from rollwing_ros.bag.writer import BagWriter
 from rollwing_ros.interfaces.definitions import share_dirs
 from rollwing_ros.interfaces.qos import profile_dict
 from rollwing_ros.interfaces.stamps import ns_to_time
-from rollwing_ros.ros.cdr_batch import R30ACdr
+from rollwing_ros.ros.plumbing.cdr_batch import R30ACdr
 from rollwing_ros.shadow_replay import commands as ck
 from rollwing_ros.shadow_replay.run import Applied, Segment, TwinRecord, stamp_ns
 

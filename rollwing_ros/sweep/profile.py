@@ -55,7 +55,7 @@ MAX_PROFILE_SPEED = 100.0
 
 
 #: The loader's range of the gearing ratio r = eta_le / eta_te: the sim node's parameter range
-#: (rollwing_ros.ros.rig_params, gearing_ratio); the paper's tests use -1, 0 and 1.
+#: (rollwing_ros.ros.nodes.rig_params, gearing_ratio); the paper's tests use -1, 0 and 1.
 MAX_GEARING_RATIO = 10.0
 
 #: The keys a profile may have (any other is a typo that would otherwise be ignored).

@@ -7,7 +7,7 @@ for its adapter to carry out, in order: claim the tunnel (and the surfaces), set
 set the surfaces, lock or free the spring, report a status, finish with the result and release
 the claim. The tunnel's watchdog (rollwing_ros.rig.safety) lets a command hold only for a lease,
 so the sequencer sends the current setpoint again every KEEPALIVE s of stamp time while a point
-runs. The sweep node (rollwing_ros.ros.sweep_node) is its adapter over ROS 2.
+runs. The sweep node (rollwing_ros.ros.nodes.sweep_node) is its adapter over ROS 2.
 """
 
 from __future__ import annotations

@@ -17,7 +17,7 @@ from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
 from rollwing_ros.rig.rig import Rig
 from rollwing_ros.rig.tunnel import TunnelModel
 from rollwing_ros.rig.twin_config import twin_from_dict
-from rollwing_ros.ros import rig_params
+from rollwing_ros.ros.nodes import rig_params
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,7 @@ from rollwing_ros.aeroelastic.config import load_config
 from rollwing_ros.calibration.parameters import BREAKAWAY, LE, SLIDING, STIFFNESS, TE
 from rollwing_ros.calibration.stick_model import StickModel, starting_point
 from rollwing_ros.rig.twin_config import twin_from_dict
-from rollwing_ros.ros import rig_params
+from rollwing_ros.ros.nodes import rig_params
 from rollwing_ros.shadow_replay import Command, description_dict, run_twin
 
 #: The perturbation of the issue: stiffness -15 %, trailing-edge effectiveness 0.8, breakaway

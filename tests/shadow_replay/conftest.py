@@ -20,7 +20,7 @@ from shadow_replay.helpers import (
 
 from rollwing_ros.aeroelastic.config import RigConfig, load_config
 from rollwing_ros.rig.twin_config import TwinConfig, twin_from_dict
-from rollwing_ros.ros import rig_params
+from rollwing_ros.ros.nodes import rig_params
 from rollwing_ros.shadow_replay import description_dict, plateau_commands, run_twin
 from rollwing_ros.shadow_replay.twin_bag import write_bag
 

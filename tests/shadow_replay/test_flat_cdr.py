@@ -8,7 +8,7 @@ from rollwing_msgs.msg import R30AChannel, SafetyStatus, WingState
 
 from rollwing_ros.bag.flat_cdr import decode_flat, message_fields
 from rollwing_ros.interfaces.definitions import full_definition
-from rollwing_ros.ros.cdr_batch import R30ACdr
+from rollwing_ros.ros.plumbing.cdr_batch import R30ACdr
 
 
 def test_wing_states_decode_as_rclpy_does() -> None:
