@@ -20,8 +20,8 @@ twin (or on another machine). On a 2-core machine the bridge and a fast client c
 twin for the CPU; what the benchmark shows is that the slow client costs the twin no more than the
 fast one: no back-pressure reaches the twin.
 
-Nodes are started with rollwing_ros.ros.launch (NodeSpec, NodeProcess); /clock is sampled with an
-executor-free Inbox (rollwing_ros.ros.inbox), so that the benchmark itself costs little.
+Nodes are started with rollwing_ros.ros.plumbing.launch (NodeSpec, NodeProcess); /clock is sampled with an
+executor-free Inbox (rollwing_ros.ros.plumbing.inbox), so that the benchmark itself costs little.
 
 Usage: python scripts/bench/bench_bridge.py [--seconds S] [--repeats N] [--rounds N]
 """
@@ -46,10 +46,10 @@ from rosgraph_msgs.msg import Clock
 from timing import Stats, figure
 from websockets.sync.client import ClientConnection, connect
 
-from rollwing_ros.ros.bridge import bridge_spec
-from rollwing_ros.ros.graph import Graph, fresh_domain_id
-from rollwing_ros.ros.inbox import Inbox
-from rollwing_ros.ros.launch import NodeProcess, NodeSpec
+from rollwing_ros.ros.nodes.bridge import bridge_spec
+from rollwing_ros.ros.plumbing.graph import Graph, fresh_domain_id
+from rollwing_ros.ros.plumbing.inbox import Inbox
+from rollwing_ros.ros.plumbing.launch import NodeProcess, NodeSpec
 
 #: As bench_twin: a quick tunnel, one command holding it, own clock, as fast as it can.
 TWIN = {

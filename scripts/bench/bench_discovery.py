@@ -4,7 +4,7 @@ Processes on one fresh domain (localhost discovery) create their node at the exp
 (by default 0, 1.3, 1.7 and 2.0 s: the experiment's own node, the recorder, the sweep, the twin);
 the last one publishes /probe, the others look for it every 10 ms. Printed per observer: how long
 after the publisher's creation it first saw /probe (median and max over the trials), with the
-project's Fast DDS profile (rollwing_ros.ros.discovery) and without it (Fast DDS's defaults).
+project's Fast DDS profile (rollwing_ros.ros.plumbing.discovery) and without it (Fast DDS's defaults).
 
 Usage: python scripts/bench/bench_discovery.py [--trials N] [--offsets 0,1.3,1.7,2.0]
 """
@@ -22,9 +22,9 @@ from pathlib import Path
 
 from timing import figure
 
-from rollwing_ros.ros.discovery import PROFILE, PROFILE_ENV
-from rollwing_ros.ros.graph import fresh_domain_id
-from rollwing_ros.ros.launch import ros_env
+from rollwing_ros.ros.plumbing.discovery import PROFILE, PROFILE_ENV
+from rollwing_ros.ros.plumbing.graph import fresh_domain_id
+from rollwing_ros.ros.plumbing.launch import ros_env
 
 #: One participant: create the node at ``start`` (epoch s), publish /probe or look for it.
 CHILD = """

@@ -1,7 +1,7 @@
 """Benchmark of recording (prints figures; not a test).
 
   * end to end over ROS 2: the twin as fast as it can into the recorder, held to the recorder's
-    pace by its credit (rollwing_ros.ros.flow, no tuned rate), with the R30A channel per sample
+    pace by its credit (rollwing_ros.ros.plumbing.flow, no tuned rate), with the R30A channel per sample
     (/r30a) and as blocks (/r30a/block); R30A samples and messages per second recorded, the sim
     time per wall time, how long the twin waited for the recorder, and how many samples were lost
     (gaps in the sample stamps: none, by design);
@@ -10,8 +10,8 @@
   * the writer alone, in the same run: the same R30A messages written by our BagWriter (raw CDR
     bytes) and through mcap_ros2's Writer (which serialises each message), as a ratio.
 
-Nodes are started with rollwing_ros.ros.launch (NodeProcess, the experiment's NodeSpecs), steered with
-rollwing_ros.ros.graph (Graph); timing with scripts/bench/timing.py.
+Nodes are started with rollwing_ros.ros.plumbing.launch (NodeProcess, the experiment's NodeSpecs), steered with
+rollwing_ros.ros.plumbing.graph (Graph); timing with scripts/bench/timing.py.
 
 Usage: python scripts/bench/bench_recorder.py [--seconds S] [--caps B ...] [--messages N]
        [--repeats N]
@@ -34,9 +34,9 @@ from rollwing_ros.bag.reader import read_bag
 from rollwing_ros.bag.writer import BagWriter
 from rollwing_ros.interfaces.definitions import full_definition
 from rollwing_ros.interfaces.qos import profile_dict
-from rollwing_ros.ros.experiment import recorder, twin
-from rollwing_ros.ros.graph import Graph, fresh_domain_id
-from rollwing_ros.ros.launch import NodeProcess, NodeSpec
+from rollwing_ros.ros.jobs.experiment import recorder, twin
+from rollwing_ros.ros.plumbing.graph import Graph, fresh_domain_id
+from rollwing_ros.ros.plumbing.launch import NodeProcess, NodeSpec
 
 
 def end_to_end(seconds: float, tmp: Path, stream: str, cap: float = 0.0) -> None:

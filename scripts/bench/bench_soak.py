@@ -21,8 +21,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from rollwing_ros.ros.graph import fresh_domain_id
-from rollwing_ros.ros.launch import NodeProcess, NodeSpec, ros_env
+from rollwing_ros.ros.plumbing.graph import fresh_domain_id
+from rollwing_ros.ros.plumbing.launch import NodeProcess, NodeSpec, ros_env
 
 #: The largest growth of a process's RSS over the soak that counts as flat, MB.
 FLAT_MB = 10.0

@@ -15,8 +15,8 @@ Measures, with the sim node as a separate process in a private domain:
     node's chunks as fast as possible (sim_node.FAST_CHUNK; the sensor emulation's cost is per
     chunk).
 
-Nodes are started with rollwing_ros.ros.launch (NodeSpec, NodeProcess), watched with
-rollwing_ros.ros.graph (Graph); timing with scripts/bench/timing.py.
+Nodes are started with rollwing_ros.ros.plumbing.launch (NodeSpec, NodeProcess), watched with
+rollwing_ros.ros.plumbing.graph (Graph); timing with scripts/bench/timing.py.
 
 Usage: python scripts/bench/bench_twin.py [--seconds S] [--repeats N] [--commands N]
 """
@@ -38,9 +38,9 @@ from rollwing_ros.aeroelastic.config import load_config
 from rollwing_ros.rig.rig import Rig
 from rollwing_ros.rig.tunnel import TunnelModel
 from rollwing_ros.rig.twin_config import twin_from_dict
-from rollwing_ros.ros.graph import Graph, fresh_domain_id
-from rollwing_ros.ros.launch import NodeProcess, NodeSpec
-from rollwing_ros.ros.sim_node import FAST_CHUNK
+from rollwing_ros.ros.nodes.sim_node import FAST_CHUNK
+from rollwing_ros.ros.plumbing.graph import Graph, fresh_domain_id
+from rollwing_ros.ros.plumbing.launch import NodeProcess, NodeSpec
 
 # A quick tunnel, so that the commanded airspeed is reached within the 2 s settling time.
 # One command holds the tunnel for a whole measurement: no command lease.
