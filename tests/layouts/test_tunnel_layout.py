@@ -21,7 +21,7 @@ PATH_KEYS = {"value", "topicPath", "topicToRender", "diffTopicPath"}
 def published_topics() -> dict[str, str]:
     """Topic -> ROS type of every ``create_publisher(Type, "literal name", ...)`` in the nodes."""
     out: dict[str, str] = {}
-    for f in (PKG / "ros").glob("*.py"):
+    for f in (PKG / "ros").rglob("*.py"):
         tree = ast.parse(f.read_text())
         types = {
             a.asname or a.name: f"{n.module.replace('.', '/')}/{a.name}"
