@@ -33,6 +33,7 @@ from rollwing_ros.aeroelastic.steady import SteadyAeroelastic
 from rollwing_ros.control.gearing_controller import GearingController, GearingSettings
 from rollwing_ros.interfaces.stamps import header_seconds
 from rollwing_ros.ros.plumbing import qos
+from rollwing_ros.ros.plumbing.claim_watch import claim_voided, twin_silent
 from rollwing_ros.ros.plumbing.node_cli import NodeCli
 from rollwing_ros.ros.plumbing.node_params import NodeParam, declare
 from rollwing_ros.ros.plumbing.recorded import recorder_matched
@@ -229,13 +230,9 @@ class GearingNode(Node):
         """An emergency stop, or a status of another claim epoch than our claim's, stops the
         gearing (raised out of the executor: exit 1 with the reason)."""
         self.status_wall = time.monotonic()
-        if msg.state == SafetyStatus.STATE_ESTOP:
-            self.stop(f"emergency stop: {msg.reason}")
-        if self.epoch is not None and msg.claim_epoch != self.epoch:
-            self.stop(
-                f"the claim was voided by an emergency stop, since reset (claim epoch "
-                f"{self.epoch} -> {msg.claim_epoch})"
-            )
+        voided = claim_voided(msg, self.epoch)
+        if voided:
+            self.stop(voided)
 
     def stop(self, reason: str) -> None:
         """Send nothing more: say why and leave (exit 1)."""
@@ -247,13 +244,9 @@ class GearingNode(Node):
 
     def check_stale(self) -> None:
         if self.status_wall is not None:
-            silent = time.monotonic() - self.status_wall
-            if silent > self.twin_timeout:
-                self.stop(
-                    f"the twin's /safety/status has been silent for {silent:.1f} s (it comes at "
-                    f"least once a second; twin_timeout {self.twin_timeout:g} s): the twin is "
-                    "gone or hung"
-                )
+            silent = twin_silent(time.monotonic() - self.status_wall, self.twin_timeout)
+            if silent:
+                self.stop(silent)
         self.claim_surfaces()
         gap = time.monotonic() - self.wall_last
         if gap > self.ctl.cfg.stale_timeout and not self.holding:

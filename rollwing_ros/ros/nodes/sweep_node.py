@@ -61,6 +61,7 @@ from std_srvs.srv import SetBool
 
 from rollwing_ros.interfaces.stamps import to_time
 from rollwing_ros.ros.plumbing import qos
+from rollwing_ros.ros.plumbing.claim_watch import claim_voided, twin_silent
 from rollwing_ros.ros.plumbing.flow import CREDIT_PERIOD, CreditSender
 from rollwing_ros.ros.plumbing.inbox import Inbox, R30ASampler
 from rollwing_ros.ros.plumbing.node_cli import NodeCli
@@ -226,15 +227,9 @@ class SweepNode(Node):
         self.status_wall = time.monotonic()
         if self.failed or self.sweep.done:
             return
-        if msg.state == SafetyStatus.STATE_ESTOP:
-            self.fail(f"emergency stop: {msg.reason}", run_down=False)
-            return
-        if self.epoch is not None and msg.claim_epoch != self.epoch:
-            self.fail(
-                f"the claim was voided by an emergency stop, since reset (claim epoch "
-                f"{self.epoch} -> {msg.claim_epoch})",
-                run_down=False,
-            )
+        voided = claim_voided(msg, self.epoch)
+        if voided:
+            self.fail(voided, run_down=False)
             return
         if self.rejected_before is None:
             self.rejected_before = msg.commands_rejected
@@ -292,14 +287,9 @@ class SweepNode(Node):
         """Fail when the twin's status, once heard, has been silent for twin_timeout s."""
         if self.status_wall is None or self.failed or self.sweep.done:
             return
-        silent = time.monotonic() - self.status_wall
-        if silent > self.twin_timeout:
-            self.fail(
-                f"the twin's /safety/status has been silent for {silent:.1f} s (it comes at "
-                f"least once a second; twin_timeout {self.twin_timeout:g} s): the twin is gone "
-                "or hung",
-                run_down=False,
-            )
+        silent = twin_silent(time.monotonic() - self.status_wall, self.twin_timeout)
+        if silent:
+            self.fail(silent, run_down=False)
 
     @property
     def interrupted(self) -> bool:
