@@ -54,11 +54,19 @@ def test_short_experiment_leaves_bag_and_comparison(tmp_path: Path) -> None:
     surfaces = data.topic("/surfaces/command")
     sent = sorted(m.sequence for _, m in data.topic("/tunnel/command") + surfaces if m.controller)
     assert surfaces and sent == list(range(1, len(sent) + 1))
-    # every command is accounted for by the twin, and none counted lost (issue 26): the twin's
-    # last status, after the run, has applied + rejected + dropped = sent, with 0 dropped
-    status = read_bag(bag, ["/safety/status"]).topic("/safety/status")[-1][1]
+    # every command is accounted for by the twin, and none counted lost (issue 26). The twin's
+    # last status in the bag may come before its last commands were served (it goes out on a
+    # change and once a second; a loaded CI run recorded 52 of 54 counted), so: 0 dropped, and
+    # applied + rejected + dropped lies between the commands recorded over LAG wall seconds
+    # before that status (served by then: the twin polls its commands after every chunk, ms
+    # apart) and all commands sent.
+    lag = 1.0
+    log_status, status = read_bag(bag, ["/safety/status"]).topic("/safety/status")[-1]
+    commands = data.topic("/tunnel/command") + surfaces
+    before = sum(1 for t, m in commands if m.controller and t <= log_status - lag * 1e9)
     counts = (status.commands_applied, status.commands_rejected, status.commands_dropped)
-    assert sum(counts) == len(sent) and status.commands_dropped == 0, (counts, len(sent))
+    assert status.commands_dropped == 0, counts
+    assert before <= sum(counts) <= len(sent), (counts, before, len(sent))
     # the result is labelled with the surfaces the rig applied (its /wing/state while measuring)
     from rollwing_ros.interfaces.stamps import header_seconds
 
