@@ -13,7 +13,7 @@ import numpy as np
 from rollwing_ros.validation import aero_cases, figures, paper, rolling_cases
 from rollwing_ros.validation.aero_notes import NOTES as AERO_NOTES
 from rollwing_ros.validation.calibration_study import run_study
-from rollwing_ros.validation.report import deviations, entry_table
+from rollwing_ros.validation.report import Note, deviations, entry_table
 from rollwing_ros.validation.rolling_notes import NOTES as ROLLING_NOTES
 
 
@@ -38,6 +38,12 @@ def run_aero(out: Path, log: Any) -> tuple[dict[str, Any], list[str]]:
     figs += [figures.fig3(f34, out), figures.fig4(f34, out)]
     log("Figs. 5-6 (3-D wing)")
     res["wing3d"], f56 = aero_cases.wing3d()
+    # The spanwise loads the local maxima come from: the moment note tests other reference axes.
+    res["wing3d"]["span_loading"] = {
+        "y": f56["y"],
+        "cl_local": f56["cl_local"],
+        "cm_quarter": f56["cm_local"],
+    }
     figs += figures.fig5(f56, out) + figures.fig6(f56, out)
     log("convergence study")
     res["convergence"] = aero_cases.convergence()
@@ -260,7 +266,7 @@ def write_reproduction(out: Path, log: Callable[[str], None]) -> list[str]:
     rolling, rfigs = run_rolling(out, log)
     results.update(rolling)
     figs += rfigs
-    notes = {**AERO_NOTES, **ROLLING_NOTES}
+    notes: dict[str, Note] = {**AERO_NOTES, **ROLLING_NOTES}
     md = [
         "# Reproduction of Tang, Li & Dowell",
         "",
