@@ -7,9 +7,12 @@ extracts the steady points: one per airspeed setpoint, the mean roll rate over t
 It then computes start, stop, friction-band and reversal speeds (rollwing_ros.sweep.summary),
 sets them beside the sweep result recorded in the bag and the paper's printed speeds, and draws
 roll rate against U in the manner of Figs. 10-17 with the model's steady curves with and without
-friction. Writes comparison.png (and .svg), comparison.md and comparison.json in --out (default:
-the first bag's directory); with several bags a progress line counts them and estimates the time
-left. A truncated or corrupted bag is reported, and every intact chunk is used.
+friction. Every column and legend says what it is: the twin (this bag), the model (steady, this
+bag's parameters), the paper's experiment (the speeds it measured, with their reading error from
+rollwing_ros/calibration/paper_speeds.yaml) and the paper's theory (its reversal with friction
+and without). Writes comparison.png (and .svg), comparison.md and comparison.json in --out
+(default: the first bag's directory); with several bags a progress line counts them and estimates
+the time left. A truncated or corrupted bag is reported, and every intact chunk is used.
 
 A sweep that is not whole (no sweep result, a failed sweep, fewer steady points than its profile
 has) is said to be incomplete in the output, the table ("incomplete" lines) and the JSON
@@ -27,19 +30,28 @@ from pathlib import Path
 from typing import Any
 
 from rollwing_ros.analysis.report import analyse, write
+from rollwing_ros.calibration.speeds import PAPER_SPEEDS
+from rollwing_ros.config.yamlfile import read_mapping
 from rollwing_ros.sweep.progress import Progress
 from rollwing_ros.validation import paper
+
+
+def printed() -> dict[str, dict[str, Any]]:
+    """The paper's printed speeds per gearing ratio, with the reading error (1 sigma, m/s) its
+    experimental speeds are taken to have (the speeds file's ``uncertainty``)."""
+    sigma = float(read_mapping(PAPER_SPEEDS, ValueError)["uncertainty"])
+    return {r: {**speeds, "reading_error": sigma} for r, speeds in paper.EXPERIMENT.items()}
 
 
 def analyse_all(bags: list[str], window: float, quiet: bool) -> list[dict[str, Any]]:
     """Each bag analysed, with a progress line (bags done, time left) on stderr."""
     progress = Progress(total=len(bags))
     progress.update(0, time.monotonic())
-    results = []
+    results, speeds = [], printed()
     for i, bag in enumerate(bags):
         if not quiet and len(bags) > 1:
             print(f"compare: bag {i + 1} ({progress.text()}): {bag}", file=sys.stderr)
-        results.append(analyse(bag, window, paper.EXPERIMENT))
+        results.append(analyse(bag, window, speeds))
         progress.update(i + 1, time.monotonic())
     return results
 

@@ -19,6 +19,9 @@ from rollwing_ros.rig.rig import calibrated_friction
 from rollwing_ros.rig.twin_config import twin_from_dict
 from rollwing_ros.sweep.summary import SteadyPoint
 
+#: What the model curves are, as tables and figures name them.
+MODEL = "model (steady, this bag's parameters)"
+
 
 @cache
 def rig_model() -> tuple[RigConfig, SteadyAeroelastic]:

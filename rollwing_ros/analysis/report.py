@@ -8,8 +8,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from rollwing_ros.analysis.figure import draw
-from rollwing_ros.analysis.model_curves import gearing_check
+from rollwing_ros.analysis.figure import draw, experiment_name
+from rollwing_ros.analysis.model_curves import MODEL, gearing_check
 from rollwing_ros.analysis.steady_points import recorded_result, steady_points, summary_dict
 from rollwing_ros.bag.r30a import R30A, R30A_BLOCK
 from rollwing_ros.bag.reader import BagData, BagError, read_bag
@@ -85,8 +85,9 @@ def analyse(
 ) -> dict[str, Any]:
     """Everything compare says about one bag (never raises for a damaged bag).
 
-    ``printed``: the paper's experimental speeds by gearing ratio ("-1", "0", "1"), set beside a
-    flexible run of that ratio (rollwing_ros.validation.paper.EXPERIMENT).
+    ``printed``: the paper's printed speeds by gearing ratio ("-1", "0", "1"), its experiment's
+    and its theory's (rollwing_ros.validation.paper.EXPERIMENT), with the experiment's reading
+    error (``reading_error``, 1 sigma, m/s) if known; set beside a flexible run of that ratio.
     """
     try:
         data = read_bag(path, TOPICS)
@@ -132,9 +133,61 @@ def analyse(
     return out
 
 
+#: The speeds compare sets side by side: (row, the twin's key, the paper's experimental key, the
+#: paper's theoretical key); None where that side has no such speed.
+SPEED_ROWS: tuple[tuple[str, str, str | None, str | None], ...] = (
+    ("start (rising)", "start_speed", "start_speed", None),
+    ("stop (falling)", "stop_speed", "stop_speed", None),
+    ("friction band, rising", "friction_band_rising", "experiment_band_rising", "friction_band"),
+    ("friction band, falling", "friction_band_falling", "experiment_band_falling", "friction_band"),
+    ("reversal, rising", "reversal_speed_rising", None, "reversal_speed_no_friction"),
+    ("reversal, falling", "reversal_speed_falling", None, "reversal_speed_no_friction"),
+)
+NONE = "—"
+
+
+def speed_text(v: Any, digits: int = 1) -> str:
+    """A speed (m/s) or a band [low, high] for a table; None (or a band of Nones) as a dash."""
+    if v is None:
+        return NONE
+    if isinstance(v, list | tuple):
+        if all(x is None for x in v):
+            return NONE
+        return "–".join(speed_text(x, digits) for x in v)
+    return f"{v:.{digits}f}"
+
+
+def experiment_text(printed: Mapping[str, Any], key: str | None) -> str:
+    """What the paper's experiment printed for ``key``. Where it prints no falling band because
+    the wing came to rest on the way down above where the rising band begins (r = -1: at rest
+    from 19.1 m/s), that is said; a band it does not give is "not given"."""
+    if not printed or key is None:
+        return NONE
+    if printed.get(key) is not None:
+        return speed_text(printed[key])
+    stop, rising = printed.get("stop_speed"), printed.get("experiment_band_rising")
+    if key == "experiment_band_falling" and stop is not None and rising and stop > rising[0]:
+        return f"none printed: at rest from {speed_text(stop)} down (the falling stop)"
+    return "not given"
+
+
+def theory_text(printed: Mapping[str, Any], key: str | None) -> str:
+    """What the paper's theory gives for ``key``: its reversal band with friction, its reversal
+    speed without."""
+    if not printed or key is None or printed.get(key) is None:
+        return NONE
+    what = "with friction" if key == "friction_band" else "no friction"
+    return f"{speed_text(printed[key])} ({what})"
+
+
+def experiment_heading(printed: Mapping[str, Any]) -> str:
+    """The heading of the paper's experimental speeds, with their reading error when given."""
+    return experiment_name(printed.get("reading_error") if printed else None)
+
+
 def headline(res: dict[str, Any]) -> str:
-    """One bag's result in a line or two: how closely a gearing run follows the model; the start,
-    stop and friction-band speeds beside the paper's."""
+    """One bag's result in a line or two: how closely a gearing run follows the model; the twin's
+    start, stop and friction-band speeds beside the paper's experiment and theory."""
     ex = res["extracted"]
     p = res.get("paper") or {}
     lines = []
@@ -144,16 +197,46 @@ def headline(res: dict[str, Any]) -> str:
             f"adaptive gearing: the twin follows the model within {100 * dev:.2f} % at its "
             "rolling points"
         )
-    lines.append(
-        f"start {ex['start_speed']} m/s (paper {p.get('start_speed')}), stop {ex['stop_speed']} m/s "
-        f"(paper {p.get('stop_speed')}), friction band rising {ex['friction_band_rising']}, "
-        f"falling {ex['friction_band_falling']} (paper theory {p.get('friction_band')})"
+    line = (
+        f"twin (this bag): start {ex['start_speed']} m/s, stop {ex['stop_speed']} m/s, friction "
+        f"band rising {ex['friction_band_rising']}, falling {ex['friction_band_falling']}"
     )
+    if p:
+        line += (
+            f"; {experiment_heading(p)}: start {experiment_text(p, 'start_speed')}, stop "
+            f"{experiment_text(p, 'stop_speed')}, band rising "
+            f"{experiment_text(p, 'experiment_band_rising')}, falling "
+            f"{experiment_text(p, 'experiment_band_falling')}; paper's theory: band "
+            f"{theory_text(p, 'friction_band')}"
+        )
+    lines.append(line)
     return "\n".join(lines)
 
 
+def speed_table(res: dict[str, Any]) -> list[str]:
+    """The twin's speeds (this bag's R30A, and the sweep result recorded in it) beside the paper's
+    experiment and theory, as markdown lines."""
+    ex, rec, pp = res["extracted"], res.get("recorded_result") or {}, res.get("paper") or {}
+    lines = [
+        "| speed (m/s) | twin (this bag's R30A) | twin (sweep result in this bag) | "
+        f"{experiment_heading(pp)} | paper's theory |",
+        "|---|---|---|---|---|",
+    ]
+    for label, key, ekey, tkey in SPEED_ROWS:
+        lines.append(
+            f"| {label} | {speed_text(ex.get(key), 2)} | {speed_text(rec.get(key), 2)} | "
+            f"{experiment_text(pp, ekey)} | {theory_text(pp, tkey)} |"
+        )
+    if not pp:
+        lines += [
+            "",
+            "The paper prints no speeds for this setting (only for flexible r = -1, 0, 1).",
+        ]
+    return lines
+
+
 def markdown(results: list[dict[str, Any]]) -> str:
-    lines = ["# Tunnel tests: twin over ROS 2 against its sweep result and the paper", ""]
+    lines = ["# Tunnel tests: the twin over ROS 2 beside its sweep result and the paper", ""]
     for res in results:
         lines += [f"## {res['bag']}", ""]
         for prob in res["problems"]:
@@ -163,21 +246,7 @@ def markdown(results: list[dict[str, Any]]) -> str:
         if not res["points"]:
             lines += ["No steady points could be extracted.", ""]
             continue
-        ex, rec, pp = res["extracted"], res.get("recorded_result") or {}, res.get("paper") or {}
-        lines += [
-            "| speed (m/s) | from the bag's R30A | sweep result | paper |",
-            "|---|---|---|---|",
-        ]
-        rows = (
-            ("start (rising)", "start_speed", "start_speed"),
-            ("stop (falling)", "stop_speed", "stop_speed"),
-            ("reversal, rising", "reversal_speed_rising", "reversal_speed_no_friction"),
-            ("reversal, falling", "reversal_speed_falling", "reversal_speed_no_friction"),
-            ("friction band, rising", "friction_band_rising", "friction_band"),
-            ("friction band, falling", "friction_band_falling", "friction_band"),
-        )
-        for label, key, pkey in rows:
-            lines.append(f"| {label} | {ex.get(key)} | {rec.get(key)} | {pp.get(pkey)} |")
+        lines += speed_table(res)
         gear = res.get("gearing")
         if gear:
             lines += [
@@ -188,7 +257,8 @@ def markdown(results: list[dict[str, Any]]) -> str:
                 if gear["max_deviation"] is not None
                 else "",
                 "",
-                "| U (m/s) | eta_te (deg) | eta_le (deg) | twin p (rad/s) | model p (rad/s) | deviation |",
+                "| U (m/s) | eta_te (deg) | eta_le (deg) | twin (this bag) p (rad/s) | "
+                f"{MODEL}, sliding friction, p (rad/s) | deviation |",
                 "|---|---|---|---|---|---|",
             ]
             lines += [

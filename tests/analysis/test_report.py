@@ -151,3 +151,50 @@ def test_compare_says_the_same_of_a_bag_with_r30a_blocks(tmp_path: Path, capsys)
         del res["bag"], res["messages"]
     assert a == b
     assert capsys.readouterr().out.count(": 5 steady points") == 2
+
+
+def test_compare_says_which_speeds_are_the_twins_the_papers_experiment_and_its_theory(
+    tmp_path: Path,
+) -> None:
+    """The paper's theory band (EXPERIMENT[r]["friction_band"]) is not its experiment: the table
+    and the figure say which is which, give the measured speeds their reading error (0.3 m/s,
+    rollwing_ros/calibration/paper_speeds.yaml) and show the falling bands where printed
+    (r = 0: 21.5-23.7 m/s) and r = -1's falling stop at 19.1 m/s (no falling band printed)."""
+    import html
+    import json
+    import re
+
+    import matplotlib
+
+    from rollwing_ros import compare
+
+    bags = [str(REF / "ref_r0_flexible"), str(REF / "ref_r-1_flexible")]
+    with matplotlib.rc_context({"svg.fonttype": "none"}):  # (text as text, to read it back)
+        assert compare.main([*bags, "--out", str(tmp_path), "--quiet"]) == 0
+    md = (tmp_path / "comparison.md").read_text()
+    heading = (
+        "| speed (m/s) | twin (this bag's R30A) | twin (sweep result in this bag) | "
+        "paper's experiment (printed, ±0.3 m/s) | paper's theory |"
+    )
+    assert md.count(heading) == 2
+    assert (
+        "| friction band, falling | 24.01–25.01 | 24.01–25.01 | 21.5–23.7 | 21.5–25.0 (with friction) |"
+        in md
+    )
+    assert "| reversal, rising | 25.49 | 25.49 | — | 23.6 (no friction) |" in md
+    assert "| stop (falling) | 5.01 | 5.01 | 19.1 | — |" in md
+    assert "none printed: at rest from 19.1 down (the falling stop)" in md
+    r0, _ = json.loads((tmp_path / "comparison.json").read_text())
+    assert r0["paper"]["reading_error"] == 0.3 and r0["paper"]["experiment_band_falling"]
+    svg = (tmp_path / "comparison.svg").read_text()
+    legend = {html.unescape(t) for t in re.findall(r"<text[^>]*>([^<]*)</text>", svg)}
+    assert {
+        "ref_r0_flexible: twin (this bag), rising",
+        "ref_r-1_flexible: model (steady, this bag's parameters), sliding friction",
+        "paper's experiment (printed, ±0.3 m/s): start, rising",
+        "paper's experiment (printed, ±0.3 m/s): stop, falling",
+        "paper's experiment (printed, ±0.3 m/s): reversal band, rising (above p = 0)",
+        "paper's experiment (printed, ±0.3 m/s): reversal band, falling (below p = 0)",
+        "paper's theory (with friction): reversal band",
+        "paper's theory (no friction): reversal",
+    } <= legend
