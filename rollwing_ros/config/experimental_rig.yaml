@@ -32,6 +32,11 @@ twin:
   friction:
     start_speed: {value: 10.3, unit: m/s}     # breakaway calibrated here at r = 0 (Eqs. 24-25)
     stop_speed: {value: 5.4, unit: m/s}       # sliding friction calibrated here at r = 0
+    # Candidate friction laws, each off (0) by default; the moments above are those at q = 0
+    # (rollwing_ros.rig.twin_config.FrictionSpec, equations and sources in rollwing_ros.rig.loop):
+    # load_factor: {value: 0.0, unit: 1/Pa}      # kappa 0..0.1: moments x (1 + kappa rho U^2/2)
+    # stribeck_speed: {value: 0.0, unit: rad/s}  # p_S 0..100: M_s + (M_b-M_s) exp(-(p/p_S)^2)
+    # viscous: {value: 0.0, unit: N*m*s/rad}     # c_v 0..0.1: + c_v |p| while rolling
   torsion_inertia: 0.0        # kg m^2 (0: quasi-static torsion as in the paper)
   torsion_damping: 0.0        # N m s/rad
   tunnel: {time_constant: 1.5, max_rate: 1.0, max_speed: {value: 40.0, unit: m/s}}

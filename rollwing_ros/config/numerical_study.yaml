@@ -21,3 +21,10 @@ controls:
   eta_te: {value: 1.0, unit: deg}
   gearing_ratio: 0.0
 lattice: {km: 40, kn: 10, n_wake: 80, relaxation: 0.992, hinge_rule: overlap}
+# No twin section: the twin takes its defaults (rollwing_ros.rig.twin_config), the friction's
+# candidate laws off (0); to try one, as in experimental_rig.yaml:
+# twin:
+#   friction:
+#     load_factor: {value: 0.0, unit: 1/Pa}      # kappa 0..0.1: moments x (1 + kappa rho U^2/2)
+#     stribeck_speed: {value: 0.0, unit: rad/s}  # p_S 0..100: M_s + (M_b-M_s) exp(-(p/p_S)^2)
+#     viscous: {value: 0.0, unit: N*m*s/rad}     # c_v 0..0.1: + c_v |p| while rolling

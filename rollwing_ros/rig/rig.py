@@ -10,7 +10,9 @@ Per step, with q = rho U^2 c^3 and the stepper's moments affine in (alpha', p_ba
   * torsion (Eq. 13, quasi-static as in the paper; or with torsional inertia I_a and damping c_a by
     implicit Euler): alpha' is affine in p_bar', or 0 with the spring locked;
   * roll: I dp/dt = 2 q R(alpha', p_bar') - M_f, implicit Euler with exact stick/slip
-    (:func:`rollwing_ros.rig.loop.roll_step`); 2 q R is the rolling moment of both wings;
+    (:func:`rollwing_ros.rig.loop.roll_step`); 2 q R is the rolling moment of both wings; M_f the
+    spindle's friction (:class:`DryFriction`: breakaway and sliding, by default; optionally
+    load-dependent and with a Stribeck curve and viscous part, see rollwing_ros.rig.loop);
   * divergence: beyond the steady divergence lambda of the held wing (with inertia the roll rate
     cannot relieve the twist) the twin stops the aeroelastic update, holds its state and reports
     DIVERGED until lambda falls back below 98 % of it.
@@ -38,7 +40,7 @@ from rollwing_ros.rig.inertia import InertiaModel
 from rollwing_ros.rig.r30a import R30ABatch, R30AChannel
 from rollwing_ros.rig.signs import rep103_roll
 from rollwing_ros.rig.tunnel import TunnelModel
-from rollwing_ros.rig.twin_config import TwinConfig
+from rollwing_ros.rig.twin_config import FRICTION_LAWS, TwinConfig
 
 REGIME_STUCK = 0
 REGIME_ROLLING = 1
@@ -84,27 +86,63 @@ class RigState:
 
 @dataclass(frozen=True)
 class DryFriction:
-    """Coulomb friction of the spindle with a breakaway moment above the sliding moment (N m)."""
+    """The spindle's friction: Coulomb friction with a breakaway moment above the sliding moment
+    (N m, at rest in still air, q = 0), and the candidate laws, each off (0) by default:
+
+    * ``load_factor`` kappa, 1/Pa (0 .. 0.1): both moments times 1 + kappa q, q = rho U^2 / 2 at
+      the airspeed of the step (Coulomb: friction proportional to the bearings' load, the
+      model's weight plus the drag, which is proportional to q; kappa = drag per q / weight);
+    * ``stribeck_speed`` p_S, rad/s, and ``viscous`` c_v, N m s/rad: rolling at rate p the
+      moment is sign(p) [M_s + (M_b - M_s) exp(-(p/p_S)^2) + c_v |p|] (the Stribeck curve,
+      Armstrong-Helouvry et al., Automatica 30(7), 1994; p_S = 0: no exp term).
+
+    The stick rule is unchanged: at rest the wing holds while |M_aero| <= M_b (1 + kappa q).
+    rollwing_ros.rig.loop has the equations; /rig/description's ``in_force`` records
+    ``breakaway`` and ``sliding`` (the moments at q = 0), its parameters the factor and p_S, c_v.
+    """
 
     breakaway: float
     sliding: float
+    load_factor: float = 0.0
+    stribeck_speed: float = 0.0
+    viscous: float = 0.0
 
     def __post_init__(self) -> None:
         if not (0.0 <= self.sliding <= self.breakaway < float("inf")):
             raise ValueError(
                 f"friction needs 0 <= sliding <= breakaway (got {self.sliding}, {self.breakaway})"
             )
+        for name, (hi, unit) in FRICTION_LAWS.items():
+            v = getattr(self, name)
+            if not (0.0 <= v <= hi):
+                raise ValueError(f"friction.{name} must lie in 0..{hi:g} {unit} (got {v})")
+
+    def load(self, air_density: float, airspeed: float) -> float:
+        """The factor on both moments at this airspeed, 1 + kappa rho U^2 / 2 (1.0 unloaded)."""
+        # (the kernel's arithmetic: rollwing_ros.rig.loop's LOAD_Q slot times U^2)
+        return 1.0 + 0.5 * air_density * self.load_factor * airspeed * airspeed
 
 
 def calibrated_friction(steady: SteadyAeroelastic, cfg: RigConfig, twin: TwinConfig) -> DryFriction:
     """Breakaway and sliding moments from the start and stop speeds (Eqs. 24-25, both wings:
     twice the right wing's moment at rest, rollwing_ros.aeroelastic.friction.rest_moment, at
-    eta_le = calibration_gearing eta_te), unless the twin gives them."""
+    eta_le = calibration_gearing eta_te), unless the twin gives them; the friction laws as the
+    twin gives them.
+
+    With a load factor kappa a calibrated moment is the one at q = 0 that is in force at its
+    speed, the moment at rest there divided by 1 + kappa q: the wing still starts at the start
+    speed and (on a slow ramp, dry law) stops at the stop speed. The stop speed calibrates the
+    dry law: with a Stribeck curve the friction rises towards breakaway as the wing slows, and it
+    stops at another speed (give friction.sliding_moment then)."""
     spec = twin.friction
+    law = DryFriction(
+        0.0, 0.0, spec.load_factor, spec.stribeck_speed, spec.viscous
+    )  # (validates the law)
 
     def both_wings_at_rest(u: float) -> float:
         eta_le = spec.calibration_gearing * cfg.eta_te
-        return 2.0 * abs(rest_moment(steady, cfg, u, cfg.eta_te, eta_le, cfg.spring_locked))
+        m = 2.0 * abs(rest_moment(steady, cfg, u, cfg.eta_te, eta_le, cfg.spring_locked))
+        return m if spec.load_factor == 0.0 else m / law.load(cfg.air_density, u)
 
     breakaway = (
         spec.breakaway_moment
@@ -128,7 +166,7 @@ def calibrated_friction(steady: SteadyAeroelastic, cfg: RigConfig, twin: TwinCon
             f"({source(spec.breakaway_moment, 'friction.start_speed', spec.start_speed)}): "
             "sliding friction cannot exceed breakaway"
         )
-    return DryFriction(breakaway=breakaway, sliding=sliding)
+    return replace(law, breakaway=breakaway, sliding=sliding)
 
 
 class Rig:
@@ -171,6 +209,9 @@ class Rig:
         par[rl.C_TORSION] = twin.torsion_damping
         par[rl.M_BREAK] = self.friction.breakaway
         par[rl.M_SLIDE] = self.friction.sliding
+        par[rl.LOAD_Q] = 0.5 * cfg.air_density * self.friction.load_factor
+        par[rl.P_STRIBECK] = self.friction.stribeck_speed
+        par[rl.C_VISCOUS] = self.friction.viscous
         par[rl.TUN_TAU] = twin.tunnel.time_constant
         par[rl.TUN_RATE] = twin.tunnel.max_rate
         par[rl.TUN_MAX] = twin.tunnel.max_speed
@@ -228,16 +269,34 @@ class Rig:
         if locked:
             self._st[rl.ALPHA] = self._st[rl.ALPHA_RATE] = 0.0
 
-    def set_friction(self, breakaway: float, sliding: float) -> None:
-        """Breakaway and sliding friction moments, N m (0 <= sliding <= breakaway)."""
+    def set_friction(
+        self,
+        breakaway: float,
+        sliding: float,
+        *,
+        load_factor: float | None = None,
+        stribeck_speed: float | None = None,
+        viscous: float | None = None,
+    ) -> None:
+        """Breakaway and sliding friction moments, N m at q = 0 (0 <= sliding <= breakaway), and
+        optionally the friction laws (:class:`DryFriction`; None keeps the one in force)."""
+        old = self.friction
         try:
-            self.friction = DryFriction(breakaway=float(breakaway), sliding=float(sliding))
+            self.friction = DryFriction(
+                breakaway=float(breakaway),
+                sliding=float(sliding),
+                load_factor=old.load_factor if load_factor is None else float(load_factor),
+                stribeck_speed=(
+                    old.stribeck_speed if stribeck_speed is None else float(stribeck_speed)
+                ),
+                viscous=old.viscous if viscous is None else float(viscous),
+            )
         except ValueError as err:
             raise CommandRejected(str(err)) from err
-        self._par[rl.M_BREAK], self._par[rl.M_SLIDE] = (
-            self.friction.breakaway,
-            self.friction.sliding,
-        )
+        f, par = self.friction, self._par
+        par[rl.M_BREAK], par[rl.M_SLIDE] = f.breakaway, f.sliding
+        par[rl.LOAD_Q] = 0.5 * self.cfg.air_density * f.load_factor
+        par[rl.P_STRIBECK], par[rl.C_VISCOUS] = f.stribeck_speed, f.viscous
 
     def set_roll_inertia(self, inertia: float) -> None:
         """Roll moment of inertia, kg m^2 (> 0)."""

@@ -12,15 +12,41 @@ from rollwing_ros.config.yamlfile import integer, mapping, number
 from rollwing_ros.rig.r30a_model import R30AModel
 from rollwing_ros.rig.tunnel import TunnelModel
 
+#: Upper bounds of the candidate friction laws (FrictionSpec): the load factor kappa, 1/Pa; the
+#: Stribeck speed p_S, rad/s (above the interlock's roll-rate trip: no rate the rig reaches); the
+#: viscous coefficient c_v, N m s/rad (0.1 N m at 1 rad/s, fifty times the sliding friction).
+LOAD_FACTOR_MAX = 0.1
+STRIBECK_SPEED_MAX = 100.0
+VISCOUS_MAX = 0.1
+
+#: The friction laws' keys: (upper bound, unit). Each is >= 0 and 0 turns it off.
+FRICTION_LAWS = {
+    "load_factor": (LOAD_FACTOR_MAX, "1/Pa"),
+    "stribeck_speed": (STRIBECK_SPEED_MAX, "rad/s"),
+    "viscous": (VISCOUS_MAX, "N*m*s/rad"),
+}
+
 
 @dataclass(frozen=True)
 class FrictionSpec:
-    """Breakaway (static) and sliding (kinetic) friction of the spindle.
+    """Breakaway (static) and sliding (kinetic) friction of the spindle, and two candidate
+    friction laws, each off by default (0: the dry law of breakaway and sliding moments).
 
     Either moment may be given in N m; otherwise it is calibrated as the paper does (Eqs. 24-25)
     from a speed at r = 0: breakaway from the start speed U_d on a rising ramp, sliding from the
     stop speed on a falling ramp (on a slow ramp the wing stops where the aerodynamic moment at
     rest falls to the sliding friction). Calibration uses the total rolling moment of both wings.
+
+    The moments are those at rest in still air (q = 0). The candidate laws (equations and
+    sources in rollwing_ros.rig.loop):
+
+    * ``load_factor`` kappa, 1/Pa, 0 .. 0.1: both moments times 1 + kappa q, q = rho U^2 / 2
+      (Coulomb friction of a bearing loaded by the model's weight and the drag, which grows with
+      q); a calibrated moment then is the moment at rest at its speed divided by 1 + kappa q
+      there (rollwing_ros.rig.rig.calibrated_friction);
+    * ``stribeck_speed`` p_S, rad/s, 0 .. 100 and ``viscous`` c_v, N m s/rad, 0 .. 0.1: rolling
+      at rate p the moment is sign(p) [M_s + (M_b - M_s) exp(-(p/p_S)^2) + c_v |p|]; p_S = 0
+      drops the exp term (sliding once rolling), c_v adds viscous friction.
     """
 
     breakaway_moment: float | None = None
@@ -28,15 +54,23 @@ class FrictionSpec:
     start_speed: float = 10.3
     stop_speed: float = 5.4
     calibration_gearing: float = 0.0
+    load_factor: float = 0.0
+    stribeck_speed: float = 0.0
+    viscous: float = 0.0
 
     def __post_init__(self) -> None:
         """Both moments given: sliding above breakaway is refused, not clipped (a clipped value
         would run while the record said the other). A calibrated one is checked where it is
-        calibrated (rollwing_ros.rig.rig.calibrated_friction)."""
+        calibrated (rollwing_ros.rig.rig.calibrated_friction). A law's value outside its bounds,
+        or not a finite number, is refused naming its key."""
         for name in ("breakaway_moment", "sliding_moment"):
             v = getattr(self, name)
             if v is not None and not (math.isfinite(v) and v >= 0.0):
                 raise ConfigError(f"friction.{name} must be >= 0 and finite (got {v})")
+        for name, (hi, unit) in FRICTION_LAWS.items():
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | float) or not 0.0 <= v <= hi:
+                raise ConfigError(f"friction.{name} must lie in 0..{hi:g} {unit} (got {v!r})")
         b, s = self.breakaway_moment, self.sliding_moment
         if b is not None and s is not None and s > b:
             raise ConfigError(
@@ -172,6 +206,7 @@ def twin_from_dict(raw: dict[str, Any] | None) -> TwinConfig:
                 calibration_gearing=number(
                     fr, "calibration_gearing", 0.0, ConfigError, where="twin.friction."
                 ),
+                **{key: _friction_law(fr, key) for key in FRICTION_LAWS},
             ),
             torsion_inertia=number(raw, "torsion_inertia", 0.0, ConfigError, where="twin."),
             torsion_damping=number(raw, "torsion_damping", 0.0, ConfigError, where="twin."),
@@ -188,6 +223,21 @@ def twin_from_dict(raw: dict[str, Any] | None) -> TwinConfig:
         raise
     except (KeyError, TypeError, ValueError) as err:
         raise ConfigError(f"twin: {type(err).__name__}: {err}") from err
+
+
+def _friction_law(raw: dict[str, Any], key: str) -> float:
+    """A friction law's value (``twin.friction.<key>``, 0 if absent): a bare number in its unit
+    (FRICTION_LAWS) or ``{value: x, unit: <that unit>}``, finite, in 0 .. its bound."""
+    hi, unit = FRICTION_LAWS[key]
+    v = raw.get(key, 0.0)
+    if isinstance(v, dict):
+        if set(v) != {"value", "unit"} or v["unit"] != unit:
+            raise ConfigError(
+                f"twin.friction.{key} must be a number in {unit} or {{value: ..., unit: {unit}}} "
+                f"(got {v!r})"
+            )
+        v = v["value"]
+    return number({key: v}, key, 0.0, ConfigError, lo=0.0, hi=hi, where="twin.friction.")
 
 
 def _safety(raw: dict[str, Any]) -> SafetyConfig:

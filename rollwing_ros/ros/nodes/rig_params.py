@@ -15,7 +15,12 @@ from typing import TYPE_CHECKING, Any
 from rollwing_ros.aero.lattice import MAX_EFFECTIVENESS
 from rollwing_ros.aeroelastic.config import ConfigError, RigConfig
 from rollwing_ros.rig.commands import CommandRejected
-from rollwing_ros.rig.twin_config import TwinConfig
+from rollwing_ros.rig.twin_config import (
+    LOAD_FACTOR_MAX,
+    STRIBECK_SPEED_MAX,
+    VISCOUS_MAX,
+    TwinConfig,
+)
 from rollwing_ros.ros.plumbing.node_params import NodeParam
 
 if TYPE_CHECKING:
@@ -242,6 +247,32 @@ SPECS: tuple[ParamSpec, ...] = (
         apply=lambda lock, v: lock.rig.set_friction(
             lock.rig.friction.breakaway, _not_derived("friction.sliding_moment", v)
         ),
+    ),
+    ParamSpec(
+        "friction.load_factor",
+        "kappa: both friction moments times 1 + kappa q, q = rho U^2/2 (Coulomb friction of a "
+        "bearing loaded by the drag); 0: off, the moments do not depend on the airspeed",
+        0.0,
+        LOAD_FACTOR_MAX,
+        *_sub("friction", "load_factor"),
+        unit="1/Pa",
+    ),
+    ParamSpec(
+        "friction.stribeck_speed",
+        "p_S of the Stribeck curve: rolling at rate p the friction is M_s + (M_b - M_s) "
+        "exp(-(p/p_S)^2) + c_v |p|; 0: off, sliding friction once rolling",
+        0.0,
+        STRIBECK_SPEED_MAX,
+        *_sub("friction", "stribeck_speed"),
+        unit="rad/s",
+    ),
+    ParamSpec(
+        "friction.viscous",
+        "c_v: viscous friction, c_v |p| added to the rolling friction; 0: off",
+        0.0,
+        VISCOUS_MAX,
+        *_sub("friction", "viscous"),
+        unit="N m s/rad",
     ),
     ParamSpec(
         "friction.start_speed",
