@@ -36,31 +36,57 @@ def truth() -> dict[str, float]:
     return starting_point(StickModel(cfg), cfg, twin_from_dict(cfg.extra["twin"]))
 
 
+#: Where the fit starts: away from the shipped values the reference bags were recorded with.
+AWAY = {
+    "torsional_stiffness": 1.2,
+    "friction.breakaway_moment": 0.8,
+    "friction.sliding_moment": 1.25,
+}
+
+
 def test_the_twins_own_bags_give_back_its_parameters(tmp_path: Path, truth, capsys) -> None:
-    """The reference bags were recorded by the twin with the shipped parameters over ROS; every
-    fitted value lies within its interval of them, and the params file is one the twin takes."""
+    """The reference bags were recorded by the twin with the shipped parameters over ROS. The
+    fit starts away from them (stiffness +20 %, friction -20 / +25 %, surfaces 0.85); every fitted
+    value lies within its interval of them, every interval is narrow (a fit that returned its
+    start would fail), and the params file is one the twin takes."""
     out = tmp_path / "cal"
-    assert calibrate.main([*map(str, BAGS), "--out", str(out)]) == 0
+    start = {n: truth[n] * f for n, f in AWAY.items()}
+    start |= {"effectiveness.trailing_edge": 0.85, "effectiveness.leading_edge": 0.85}
+    params = tmp_path / "start.yaml"
+    params.write_text(yaml.safe_dump({"rollwing_sim": {"ros__parameters": start}}))
+    argv = [*map(str, BAGS), "--params-file", str(params), "--form", "breakaway_sliding"]
+    assert calibrate.main([*argv, "--out", str(out)]) == 0
     s = no_nan((out / "calibration.json").read_text())
     assert set(s["fitted"]) == set(calibrate.DEFAULT_FIT) and not s["held"]
     for name, f in s["fitted"].items():
+        assert f["start"] == pytest.approx(start[name]), (name, f)
         assert abs(f["value"] - truth[name]) <= f["ci95"], (name, f, truth[name])
+        assert f["ci95"] <= 0.1 * abs(truth[name]), (name, f)
+        lo, hi = f["interval95"]
+        assert lo <= f["value"] <= hi
     assert s["rms"]["roll_rate_after"] < 0.01  # rad/s
     params = read_params_file(out / "calibration.yaml")
     rig_params.check_overrides(params, "calibration.yaml")
     assert params["friction.breakaway_moment"] == s["fitted"]["friction.breakaway_moment"]["value"]
     assert (out / "calibration.png").stat().st_size > 10_000
-    assert "calibrated torsional_stiffness" in capsys.readouterr().out
+    assert "torsional_stiffness = " in capsys.readouterr().out
 
 
 def test_the_papers_speeds(tmp_path: Path) -> None:
     out = tmp_path / "paper"
-    assert calibrate.main(["--speeds", "paper", "--out", str(out), "--quiet"]) == 0
+    argv = ["--speeds", "paper", "--form", "breakaway_sliding", "--quiet", "--steps", "100"]
+    assert calibrate.main([*argv, "--out", str(out)]) == 0
     s = no_nan((out / "calibration.json").read_text())
     assert "effectiveness.trailing_edge" in s["held"]  # only its ratio to the friction
-    assert any("19.10 m/s" in why for why in s["excluded"])
+    # the r = -1 falling stop read as the top of a stuck band by default ...
+    assert any("19.10 m/s" in why and "band" in why for why in s["readings"]) and not s["excluded"]
     assert {r["run"] for r in s["events"]} == {"r0_flexible", "r1_flexible", "r-1_flexible"}
-    assert "left out" in (out / "calibration.md").read_text()
+    # ... or as the wing at rest for good: left out, and said so
+    rest = tmp_path / "rest"
+    assert calibrate.main([*argv, "--stop-above-start", "rest", "--out", str(rest)]) == 0
+    s = no_nan((rest / "calibration.json").read_text())
+    assert any("19.10 m/s" in why for why in s["excluded"])
+    assert "left out" in (rest / "calibration.md").read_text()
 
 
 def _description(**params) -> RigDescription:

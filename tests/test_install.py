@@ -127,10 +127,26 @@ def test_the_installed_main_job_and_compare(installed: tuple[Installation, Path]
     # the run held against the twin: calibrated, it gives back the twin's parameters within the
     # intervals (r = 0: the leading edge is held, nothing acts on it). (Shadow replay has its
     # own tests, tests/shadow_replay, and its --help is checked with every console script.)
+    # The fit starts away from the truth (a params file: stiffness +20 %, sliding -25 %) and
+    # the intervals must be narrow, so a fit that returns its start fails.
     recorded = work / "bags" / "r0"
     cal = work / "cal"
+    start = work / "start.yaml"
+    start.write_text(
+        "rollwing_sim:\n  ros__parameters:\n"
+        "    torsional_stiffness: 0.3766\n    friction.sliding_moment: 0.00144\n"
+    )
     run(
-        [str(inst.venv / "bin" / "rollwing-calibrate"), str(recorded), "--out", str(cal)],
+        [
+            str(inst.venv / "bin" / "rollwing-calibrate"),
+            str(recorded),
+            "--params-file",
+            str(start),
+            "--form",
+            "breakaway_sliding",
+            "--out",
+            str(cal),
+        ],
         inst,
         work,
         300,
@@ -139,7 +155,8 @@ def test_the_installed_main_job_and_compare(installed: tuple[Installation, Path]
     assert "effectiveness.leading_edge" in c["held"]
     for name in ("torsional_stiffness", "friction.sliding_moment"):
         f = c["fitted"][name]
-        assert abs(f["value"] - f["recorded"]) <= f["ci95"], (name, f)
+        assert f["start"] != f["recorded"], (name, f)
+        assert abs(f["value"] - f["recorded"]) <= f["ci95"] <= 0.1 * f["recorded"], (name, f)
 
     # compare from the installed package on a reference bag (copied: nothing read from the tree)
     bag = work / "ref_r1_flexible"

@@ -125,8 +125,14 @@ class Lattice:
     te: ControlSurface | None
     le: ControlSurface | None
     hinge_rule: HingeRule = "overlap"
+    #: Factor on the downwash of incidence, the twist's and the roll rate's (1: the lattice's own
+    #: lift slope, the paper's model; the paper's printed 3-D C_L,alpha 1.97 over this lattice's
+    #: 1.464 is the candidate rollwing_ros.calibration.forms ``paper_3d``).
+    lift_slope_factor: float = 1.0
 
     def __post_init__(self) -> None:
+        if not (np.isfinite(self.lift_slope_factor) and 0.0 < self.lift_slope_factor <= 5.0):
+            raise ValueError(f"lift_slope_factor must lie in (0, 5] (got {self.lift_slope_factor})")
         if not (isinstance(self.km, int | np.integer) and self.km >= 1):
             raise ValueError(f"km (chordwise elements) must be an integer >= 1 (got {self.km})")
         if not (isinstance(self.kn, int | np.integer) and self.kn >= 1):
@@ -164,9 +170,23 @@ class Lattice:
         te: ControlSurface | None = None,
         le: ControlSurface | None = None,
         hinge_rule: HingeRule = "overlap",
+        lift_slope_factor: float = 1.0,
     ) -> Lattice:
         """The right wing of span ``span`` (l/c) whose root is ``root`` (r_f/c) from the roll axis."""
-        return cls(km, kn, n_wake, relaxation, span, root, False, images, te, le, hinge_rule)
+        return cls(
+            km,
+            kn,
+            n_wake,
+            relaxation,
+            span,
+            root,
+            False,
+            images,
+            te,
+            le,
+            hinge_rule,
+            lift_slope_factor,
+        )
 
     @classmethod
     def airfoil(

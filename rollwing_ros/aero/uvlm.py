@@ -63,10 +63,12 @@ def transfer_matrix(lat: Lattice) -> FloatArray:
     rising for p > 0). Positive alpha is nose up, positive eta_te trailing edge down, positive
     eta_le leading edge up: each raises the local incidence, so each gives positive lift.
     A surface's effectiveness factor (ControlSurface.effectiveness, 1.0 in the paper's model)
-    multiplies its column, and so every aerodynamic effect of its rotation.
+    multiplies its column, and so every aerodynamic effect of its rotation; the lattice's
+    lift_slope_factor (1.0 in the paper's model) multiplies the incidence columns, alpha's and p's.
     """
-    t_alpha = np.ones(lat.n_wing)
+    t_alpha = np.full(lat.n_wing, lat.lift_slope_factor)
     t_p = np.zeros(lat.n_wing) if lat.two_d else np.repeat(lat.y_mid, lat.km)
+    t_p = t_p * lat.lift_slope_factor
     t_te = lat.surface_weights(lat.te, leading=False).ravel()
     t_le = lat.surface_weights(lat.le, leading=True).ravel()
     if lat.te is not None:

@@ -26,6 +26,8 @@ class LatticeConfig:
     n_wake: int = 80
     relaxation: float = 0.992
     hinge_rule: HingeRule = "overlap"
+    #: Factor on the lift of incidence (rollwing_ros.aero.lattice.Lattice.lift_slope_factor).
+    lift_slope_factor: float = 1.0
 
     def __post_init__(self) -> None:
         """Refuse, before anything is allocated, a size whose model would not fit the memory
@@ -107,6 +109,7 @@ class RigConfig:
             te=self.te,
             le=self.le,
             hinge_rule=lc.hinge_rule,
+            lift_slope_factor=lc.lift_slope_factor,
         )
 
     def dynamic_pressure_scale(self, airspeed: float) -> float:
@@ -213,6 +216,9 @@ def from_dict(raw: dict[str, Any]) -> RigConfig:
             n_wake=integer(lat, "n_wake", 80, ConfigError, lo=1, where="lattice."),
             relaxation=number(lat, "relaxation", 0.992, ConfigError, where="lattice."),
             hinge_rule=hinge_rule,
+            lift_slope_factor=number(
+                lat, "lift_slope_factor", 1.0, ConfigError, 0.01, 5.0, where="lattice."
+            ),
         ),
         extra={k: v for k, v in raw.items() if k == "twin"},
     )

@@ -6,5 +6,9 @@ sliding while rolling), evaluated in closed form along a sweep's path of airspee
 marching. Modules: parameters (what can be fitted), stick_model (the model as a function of the
 parameters), measurements (steady points and transition speeds from bags), speeds (the paper's
 experimental speeds as a data file), fit (bounded least squares, confidence, separability),
-output (calibration.json/.yaml, figure, table).
+forms (the candidate model forms: friction laws, the test procedure, the paper's 3-D
+coefficients), posterior (MCMC with an estimated model discrepancy, prediction intervals),
+crossval and prediction (fit on some runs, predict the others; leave-one-run-out and r = 0-only
+folds), output and prediction_figure (calibration.json/.yaml/.md, figures), coverage (are the
+posterior's intervals right? twin runs with known parameters).
 """

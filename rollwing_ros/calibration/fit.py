@@ -55,6 +55,8 @@ class FitResult:
     values: dict[str, float]
     fitted: list[str]
     held: dict[str, str] = field(default_factory=dict)
+    #: Held because no residual depends on them (the posterior draws them from their prior).
+    insensitive: list[str] = field(default_factory=list)
     ci95: dict[str, float] = field(default_factory=dict)
     correlation: list[list[float]] = field(default_factory=list)
     at_bound: list[str] = field(default_factory=list)
@@ -168,13 +170,23 @@ def _sumsq(r: FloatArray) -> float:
 class _Scaled:
     """Parameters as O(1) numbers: relative ones divided by their start value."""
 
-    def __init__(self, start: dict[str, float], names: list[str]):
+    def __init__(
+        self,
+        start: dict[str, float],
+        names: list[str],
+        ties: dict[str, str] | None = None,
+        bounds: dict[str, tuple[float, float]] | None = None,
+    ):
         self.start, self.names = start, names
-        self.scale = np.array([start[n] if PARAMETERS[n].relative else 1.0 for n in names], float)
-        self.lo = np.array([PARAMETERS[n].lo for n in names]) * np.where(
-            [PARAMETERS[n].relative for n in names], 1.0, 1.0
+        self.ties = ties or {}
+        limits = {n: (PARAMETERS[n].lo, PARAMETERS[n].hi) for n in names}
+        limits.update({n: b for n, b in (bounds or {}).items() if n in limits})
+        self.scale = np.array(
+            [start[n] if PARAMETERS[n].relative else PARAMETERS[n].typical for n in names], float
         )
-        self.hi = np.array([PARAMETERS[n].hi for n in names])
+        abs_scale = np.where([PARAMETERS[n].relative for n in names], 1.0, self.scale)
+        self.lo = np.array([limits[n][0] for n in names]) / abs_scale
+        self.hi = np.array([limits[n][1] for n in names]) / abs_scale
 
     def x0(self) -> FloatArray:
         return np.array([self.start[n] for n in self.names]) / self.scale
@@ -182,6 +194,8 @@ class _Scaled:
     def theta(self, x: FloatArray, base: dict[str, float]) -> dict[str, float]:
         out = dict(base)
         out.update({n: float(v) for n, v in zip(self.names, x * self.scale, strict=True)})
+        for tied, source in self.ties.items():
+            out[tied] = out[source]
         return out
 
 
@@ -198,15 +212,25 @@ def _jacobian(fun: Any, x: FloatArray, step: float = 1e-4) -> FloatArray:
 
 
 def calibrate(
-    model: StickModel, runs: list[Run], start: dict[str, float], fit: tuple[str, ...]
+    model: StickModel,
+    runs: list[Run],
+    start: dict[str, float],
+    fit: tuple[str, ...],
+    ties: dict[str, str] | None = None,
+    bounds: dict[str, tuple[float, float]] | None = None,
 ) -> FitResult:
-    """Fit ``fit`` (names of parameters.PARAMETERS) from ``start``; see the module docstring."""
+    """Fit ``fit`` (names of parameters.PARAMETERS) from ``start``; see the module docstring.
+    ``ties`` sets a parameter equal to another (name: the one it follows, which is fitted);
+    ``bounds`` replaces parameters' bounds (the model forms of calibration.forms)."""
     objective = Objective(model, runs)
-    names = [n for n in fit]
+    ties = dict(ties or {})
+    start = _Scaled(start, [], ties).theta(np.zeros(0), start)
+    names = [n for n in fit if n not in ties]
     held: dict[str, str] = {}
+    insensitive: list[str] = []
     values = dict(start)
     # 1. Parameters no residual depends on
-    sc = _Scaled(start, names)
+    sc = _Scaled(start, names, ties, bounds)
     jac = _jacobian(lambda x: objective(sc.theta(x, start)), sc.x0())
     norms = np.linalg.norm(jac, axis=0)
     top = float(norms.max()) if norms.size else 0.0
@@ -214,18 +238,18 @@ def calibrate(
         if top == 0.0 or v <= INSENSITIVE * top:
             held[n] = "the data do not depend on it (nothing measured that it acts on)"
             names.remove(n)
+            insensitive.append(n)
     result = FitResult(start=dict(start), values=values, fitted=[])
     while True:
         if not names:
             result.message = "nothing left to fit"
             break
-        sc = _Scaled(start, names)
+        sc = _Scaled(start, names, ties, bounds)
 
         def fun(x: FloatArray, sc: _Scaled = sc) -> FloatArray:
             return objective(sc.theta(x, start))
 
-        lo = np.array([PARAMETERS[n].lo for n in names])
-        hi = np.array([PARAMETERS[n].hi for n in names])
+        lo, hi = sc.lo, sc.hi
         x0 = np.clip(sc.x0(), lo + 1e-9, hi - 1e-9)
         sol = optimize.least_squares(
             fun, x0, bounds=(lo, hi), method="trf", diff_step=1e-4, x_scale=1.0
@@ -248,6 +272,7 @@ def calibrate(
             continue
         values = sc.theta(sol.x, start)
         m, n = jac.shape
+        m -= 1  # the last residual is the sliding <= breakaway penalty, zero inside the bounds
         dof = m - n
         chi2 = float(sol.fun @ sol.fun)
         red = chi2 / dof if dof > 0 else 1.0
@@ -268,4 +293,5 @@ def calibrate(
         result.message = str(sol.message)
         break
     result.held = held
+    result.insensitive = insensitive
     return result

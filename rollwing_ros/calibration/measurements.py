@@ -101,6 +101,11 @@ class Run:
     events: list[MeasuredEvent] = field(default_factory=list)
     #: Measured values left out of the fit, each with the reason.
     excluded: list[str] = field(default_factory=list)
+    #: How ambiguous measured values were read (calibration.speeds.read_as_band_top).
+    readings: list[str] = field(default_factory=list)
+    #: A theory's speed beside an event, by the event's label without the run name (a speeds
+    #: file's ``theory``: the paper's own theory with friction); for comparison, never fitted.
+    theory: dict[str, float] = field(default_factory=dict)
     #: The rig description the bag holds (None: none recorded, or not a bag).
     description: RigDescription | None = None
     #: Each sign group's cause, by group number (rollwing_ros.calibration.direction).

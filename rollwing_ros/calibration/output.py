@@ -15,6 +15,7 @@ import yaml
 from rollwing_ros.calibration.fit import FitResult, Objective, match_event
 from rollwing_ros.calibration.measurements import Run, branch_name
 from rollwing_ros.calibration.parameters import DEFAULT_FIT, PARAMETERS
+from rollwing_ros.calibration.posterior import Posterior
 from rollwing_ros.calibration.stick_model import StickModel, roll_rate_along
 
 NODE = "rollwing_sim"
@@ -105,8 +106,12 @@ def summary(
     res: FitResult,
     inputs: dict[str, Any],
     recorded: dict[str, float] | None = None,
+    posterior: Posterior | None = None,
 ) -> dict[str, Any]:
-    """calibration.json's content (no NaN: missing values are null)."""
+    """calibration.json's content (no NaN: missing values are null). With a posterior, each
+    fitted parameter's ``value`` is its posterior median, ``interval95`` its central 95 %
+    credible interval and ``ci95`` that interval's half-width; without, the least-squares value
+    and its linearised interval (calibration.fit)."""
     objective = Objective(model, runs)
     events = event_table(model, runs, res.start, res.values)
     points = point_table(model, runs, res.start, res.values)
@@ -123,12 +128,28 @@ def summary(
         return _num(float(np.sqrt(np.mean(np.square(d))))) if d else None
 
     names = list(res.fitted)
-    return {
+
+    def value(n: str) -> float:
+        return res.values[n] if posterior is None else posterior.median(n)
+
+    def interval(n: str) -> list[float] | None:
+        if posterior is None:
+            ci = res.ci95.get(n)
+            return None if ci is None else [res.values[n] - ci, res.values[n] + ci]
+        return list(posterior.interval(n))
+
+    def half(n: str) -> float | None:
+        iv = interval(n)
+        return None if iv is None else _num(0.5 * (iv[1] - iv[0]))
+
+    out = {
         "inputs": inputs,
         "fitted": {
             n: {
-                "value": res.values[n],
-                "ci95": _num(res.ci95.get(n)),
+                "value": value(n),
+                "least_squares": res.values[n],
+                "ci95": half(n),
+                "interval95": interval(n),
                 "unit": PARAMETERS[n].unit,
                 "start": res.start[n],
                 "recorded": None if recorded is None else _num(recorded.get(n)),
@@ -159,12 +180,27 @@ def summary(
         "events": events,
         "points": points,
     }
+    if posterior is not None:
+        out["posterior"] = {
+            "sampler": "emcee (affine-invariant ensemble)",
+            "walkers": posterior.walkers,
+            "steps": posterior.steps,
+            "samples": int(posterior.samples.shape[0]),
+            "acceptance": _num(posterior.acceptance),
+            "autocorrelation_steps": _num(posterior.autocorrelation),
+            "sigma_event_median": _num(float(np.median(posterior.sigma_event))),
+            "sigma_rate_median": _num(float(np.median(posterior.sigma_rate))),
+            "drawn_from_prior": list(res.insensitive),
+        }
+    return out
 
 
 def params_yaml(values: dict[str, float], config: str, header: str) -> str:
     """A ROS 2 params file of the calibrated parameters (every identifiable one)."""
     params: dict[str, Any] = {"config": config}
-    params.update({n: float(values[n]) for n in (*DEFAULT_FIT, "elastic_axis")})
+    names = [*DEFAULT_FIT, "elastic_axis"]
+    names += [n for n, p in PARAMETERS.items() if p.node and n not in names and n in values]
+    params.update({n: float(values[n]) for n in names})
     body = yaml.safe_dump({NODE: {"ros__parameters": params}}, sort_keys=False)
     return "".join(f"# {line}\n" for line in header.splitlines()) + body
 

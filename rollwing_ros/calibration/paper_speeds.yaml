@@ -22,6 +22,9 @@ runs:
     # U = 21.5 -> 23.7 m/s for decreasing flow velocity".
     rising: {start: 10.3, band: [21.6, 24.0]}
     falling: {band: [21.5, 23.7], stop: 5.4}
+    # the paper's theory with friction: "the theoretical reversal flow velocity is in a range from
+    # U = 21.5 -> 25 m/s for dry friction damping included" (for comparison only, never fitted)
+    theory: {band: [21.5, 25.0]}
     where: text with Fig. 10
   - name: r1_flexible
     gearing_ratio: 1
@@ -30,6 +33,8 @@ runs:
     # 5.2 m/s"; reversal "in a range from U = 26.5 -> 27.6 m/s for both increasing and decreasing".
     rising: {start: 7.5, band: [26.5, 27.6]}
     falling: {band: [26.5, 27.6], stop: 5.2}
+    # "the theoretical reversal flow velocity is in a range from U = 25 -> 27 m/s"
+    theory: {band: [25.0, 27.0]}
     where: text with Fig. 12
   - name: r-1_flexible
     gearing_ratio: -1
@@ -39,4 +44,6 @@ runs:
     # 19.1 m/s" (no falling band printed).
     rising: {start: 12.0, band: [17.2, 21.0]}
     falling: {stop: 19.1}
+    # "The theoretical reversal flow velocity is from U = 19 -> 23 m/s"
+    theory: {band: [19.0, 23.0]}
     where: text with Fig. 14

@@ -20,6 +20,14 @@ class FitParameter:
     lo: float
     hi: float
     relative: bool
+    #: The size the fit scales an absolute parameter by (relative ones: their start value).
+    typical: float = 1.0
+    #: A parameter of the sim node (rollwing_ros.ros.nodes.rig_params) that goes into the params
+    #: file; False for a property of the test (the tunnel's ramp rate) or of the model form only.
+    node: bool = True
+    #: The prior range when the data do not determine it (None: the bounds); the posterior draws
+    #: such a parameter from it (calibration.posterior).
+    prior: tuple[float, float] | None = None
 
 
 STIFFNESS = "torsional_stiffness"
@@ -28,6 +36,17 @@ SLIDING = "friction.sliding_moment"
 TE = "effectiveness.trailing_edge"
 LE = "effectiveness.leading_edge"
 ELASTIC_AXIS = "elastic_axis"
+LOAD_FACTOR = "friction.load_factor"
+RAMP_RATE = "tunnel.ramp_rate"
+LIFT_SLOPE = "lattice.lift_slope_factor"
+STRIBECK = "friction.stribeck_speed"
+VISCOUS = "friction.viscous"
+
+#: What is known of a control surface's effectiveness without a measurement of it: the
+#: plain-flap correction of the theoretical value, "typically 0.7-0.9 for a plain flap with a
+#: gap" (DATCOM 6.1.1.1; Abbott & von Doenhoff; rollwing_ros.aero.lattice.ControlSurface), up to
+#: thin-airfoil theory itself.
+FLAP_PRIOR = (0.7, 1.0)
 
 PARAMETERS: dict[str, FitParameter] = {
     p.name: p
@@ -37,9 +56,58 @@ PARAMETERS: dict[str, FitParameter] = {
             BREAKAWAY, "N m", "breakaway friction (both wings, from rest)", 0.02, 20.0, True
         ),
         FitParameter(SLIDING, "N m", "sliding friction (both wings, rolling)", 0.02, 20.0, True),
-        FitParameter(TE, "", "trailing-edge effectiveness factor", 0.05, 2.0, False),
-        FitParameter(LE, "", "leading-edge effectiveness factor", 0.05, 2.0, False),
+        FitParameter(
+            TE, "", "trailing-edge effectiveness factor", 0.05, 2.0, False, prior=FLAP_PRIOR
+        ),
+        FitParameter(
+            LE, "", "leading-edge effectiveness factor", 0.05, 2.0, False, prior=FLAP_PRIOR
+        ),
         FitParameter(ELASTIC_AXIS, "x/c", "elastic axis x_e/c", 0.02, 0.98, False),
+        FitParameter(
+            LOAD_FACTOR,
+            "1/Pa",
+            "friction per dynamic pressure: both moments times (1 + kappa q), a drag-loaded bearing",
+            0.0,
+            0.1,
+            False,
+            typical=0.01,
+        ),
+        FitParameter(
+            STRIBECK,
+            "rad/s",
+            "Stribeck speed: rolling, the friction falls from breakaway to sliding over it",
+            0.0,
+            100.0,
+            False,
+            typical=2.0,
+        ),
+        FitParameter(
+            VISCOUS,
+            "N m s/rad",
+            "viscous friction of the spindle, rolling",
+            0.0,
+            0.1,
+            False,
+            typical=1e-4,
+        ),
+        FitParameter(
+            RAMP_RATE,
+            "m/s^2",
+            "how fast the tunnel changed its speed between points (0: quasi-static)",
+            0.0,
+            60.0,
+            False,
+            typical=5.0,
+            node=False,
+        ),
+        FitParameter(
+            LIFT_SLOPE,
+            "",
+            "factor on the lift of incidence, twist and roll rate (paper's 3-D C_L,alpha / ours)",
+            0.05,
+            5.0,
+            False,
+        ),
     )
 }
 
@@ -74,4 +142,5 @@ def starting_values(cfg: RigConfig, friction: DryFriction) -> dict[str, float]:
         TE: 1.0 if cfg.te is None else cfg.te.effectiveness,
         LE: 1.0 if cfg.le is None else cfg.le.effectiveness,
         ELASTIC_AXIS: cfg.elastic_axis,
+        LIFT_SLOPE: cfg.lattice.lift_slope_factor,
     }

@@ -14,6 +14,7 @@ Format (speeds in ``unit``, m/s)::
         spring_locked: false
         rising: {start: 10.3, band: [21.6, 24.0]}
         falling: {band: [21.5, 23.7], stop: 5.4}
+        theory: {band: [21.5, 25.0]}   # a theory's band, shown beside (never fitted)
         where: text with Fig. 10
 
 On the rising branch ``start`` is where the wing breaks free from rest and ``band`` the speeds
@@ -24,6 +25,7 @@ where it stops before reversal and starts again beyond it; on the falling branch
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path as FilePath
 from typing import Any
 
@@ -43,7 +45,14 @@ from rollwing_ros.sweep.summary import FALLING, RISING
 PAPER_SPEEDS = FilePath(__file__).resolve().parent / "paper_speeds.yaml"
 STEP = 0.05
 _TOP_KEYS = {"unit", "uncertainty", "top_speed", "low_speed", "eta_te", "runs", "source"}
-_RUN_KEYS = {"name", "gearing_ratio", "spring_locked", "rising", "falling", "where"}
+_RUN_KEYS = {"name", "gearing_ratio", "spring_locked", "rising", "falling", "theory", "where"}
+#: The events a printed theory band stands beside: its low and its high edge.
+THEORY_EDGES = {
+    "rising band low (stop)": 0,
+    "rising band high (start)": 1,
+    "falling band high (stop)": 1,
+    "falling band low (start)": 0,
+}
 _BRANCH_KEYS = {"rising": {"start", "band"}, "falling": {"band", "stop"}}
 
 
@@ -65,8 +74,20 @@ def _positive(raw: dict[str, Any], key: str, where: str) -> float:
     return float(v)
 
 
-def read_speeds(path: str | FilePath) -> list[Run]:
-    """The runs of a speeds file; MeasurementError names the file, the entry and the problem."""
+#: How a falling stop printed above the rising start is read (the paper's r = -1 at 19.1 m/s):
+#: ``band``, the top of a falling stuck band whose restart is not printed (the stick rule can reach
+#: it); ``rest``, the wing at rest for good from there (no model that decides at rest by the
+#: airspeed alone reaches it: left out of the fit, reported).
+STOP_READINGS = ("band", "rest")
+
+
+def read_speeds(path: str | FilePath, stop_above_start: str = "band") -> list[Run]:
+    """The runs of a speeds file; MeasurementError names the file, the entry and the problem.
+    ``stop_above_start``: one of STOP_READINGS."""
+    if stop_above_start not in STOP_READINGS:
+        raise MeasurementError(
+            f"the reading of a stop above the start must be one of {', '.join(STOP_READINGS)}"
+        )
     p = FilePath(path)
     raw = read_mapping(p, MeasurementError)
     unknown = set(raw) - _TOP_KEYS
@@ -86,10 +107,21 @@ def read_speeds(path: str | FilePath) -> list[Run]:
     runs_raw = raw.get("runs")
     if not isinstance(runs_raw, list) or not runs_raw:
         raise MeasurementError(f"{p}: runs must be a non-empty list")
-    return [_run(p, i, r, sigma, top, low, eta_te) for i, r in enumerate(runs_raw)]
+    return [
+        _run(p, i, r, sigma, top, low, eta_te, stop_above_start) for i, r in enumerate(runs_raw)
+    ]
 
 
-def _run(p: FilePath, i: int, r: Any, sigma: float, top: float, low: float, eta_te: float) -> Run:
+def _run(
+    p: FilePath,
+    i: int,
+    r: Any,
+    sigma: float,
+    top: float,
+    low: float,
+    eta_te: float,
+    stop_above_start: str = "band",
+) -> Run:
     where = f"{p}: runs[{i}]"
     if not isinstance(r, dict):
         raise MeasurementError(f"{where}: expected a mapping")
@@ -160,5 +192,40 @@ def _run(p: FilePath, i: int, r: Any, sigma: float, top: float, low: float, eta_
                         f"{w}: the stop {u} lies below the sweep's low speed {low}"
                     )
                 event(STOP, u, FALLING, f"{run.name} falling stop")
-    leave_out_conflicts(run)
+    if "theory" in r:
+        t = r["theory"]
+        bb = t.get("band") if isinstance(t, dict) else None
+        if (
+            not isinstance(t, dict)
+            or set(t) != {"band"}
+            or not isinstance(bb, list)
+            or len(bb) != 2
+        ):
+            raise MeasurementError(f"{where}: theory must be {{band: [low, high]}}")
+        lo_hi = (_speed(bb[0], f"{where}: theory", top), _speed(bb[1], f"{where}: theory", top))
+        run.theory = {label: lo_hi[k] for label, k in THEORY_EDGES.items()}
+    if stop_above_start != "band" or not read_as_band_top(run):
+        leave_out_conflicts(run)
     return run
+
+
+def read_as_band_top(run: Run) -> bool:
+    """A falling branch's last stop above the rising start, with no falling band printed, read
+    as the top of a falling stuck band (its restart not printed): the paper's r = -1 "stopping
+    flow velocity is at 19.1 m/s" for decreasing flow, above its start at 12 m/s."""
+    falling = [e for e in run.events if e.branch == FALLING]
+    starts = [e for e in run.events if e.branch == RISING and e.kind == START]
+    if len(falling) != 1 or falling[0].kind != STOP or not starts:
+        return False
+    last = falling[0]
+    if last.lo <= starts[0].hi:
+        return False
+    i = run.events.index(last)
+    run.events[i] = replace(last, label=f"{run.name} falling band high (stop)")
+    run.readings.append(
+        f"{run.name}: the falling stop at {last.speed:.2f} m/s, above the rising start at "
+        f"{starts[0].speed:.2f} m/s, is read as the top of a falling stuck band (where the wing "
+        "stopped after reversal; its restart is not printed), not as the wing at rest for good "
+        "(which no model deciding at rest by the airspeed reaches)"
+    )
+    return True

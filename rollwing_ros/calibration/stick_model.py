@@ -14,6 +14,14 @@ the sliding moment, otherwise it stops (and breaks free the other way at once if
 the breakaway moment). Each change of regime is an event, placed by linear interpolation between
 path speeds, so event speeds move continuously with the parameters. Inertia is left out: this is
 the quasi-static model (the sweeps dwell at each point until the wing is steady).
+
+The candidate forms of rollwing_ros.calibration.forms, each off at its default: friction
+moments times (1 + kappa q) (``friction.load_factor``, as the twin's rollwing_ros.rig.loop);
+the Stribeck law (``friction.stribeck_speed``, ``friction.viscous``: the steady roll and the
+moment below which no steady roll is left, ``stop_moment``); the lift of incidence times
+``lattice.lift_slope_factor`` (as rollwing_ros.aero.uvlm.transfer_matrix); and the tunnel
+changing its speed at ``tunnel.ramp_rate`` with the wing's roll inertia (``_scan_dynamic``:
+the one form that is not quasi-static).
 """
 
 from __future__ import annotations
@@ -33,13 +41,22 @@ from rollwing_ros.calibration.parameters import (
     BREAKAWAY,
     ELASTIC_AXIS,
     LE,
+    LIFT_SLOPE,
+    LOAD_FACTOR,
+    RAMP_RATE,
     SLIDING,
     STIFFNESS,
+    STRIBECK,
     TE,
+    VISCOUS,
     starting_values,
 )
+from rollwing_ros.rig.inertia import InertiaModel
 from rollwing_ros.rig.rig import DryFriction
-from rollwing_ros.rig.twin_config import TwinConfig
+from rollwing_ros.rig.twin_config import TwinConfig, twin_from_dict
+
+#: Points of the grid on which the Stribeck law's steady rolling is solved (per path speed).
+STRIBECK_GRID = 256
 
 FloatArray = NDArray[np.floating[Any]]
 
@@ -101,14 +118,29 @@ class Path:
         return cls(u, np.full(u.size, eta_te), np.full(u.size, eta_le), np.full(u.size, locked))
 
 
+def roll_inertia(cfg: RigConfig) -> float:
+    """The twin's roll inertia of this configuration (rollwing_ros.rig.rig.Rig.inertia)."""
+    twin = twin_from_dict(cfg.extra.get("twin"))
+    return (
+        twin.roll_inertia
+        or InertiaModel(
+            cfg.chord, cfg.span, cfg.fuselage_radius, front_body_length=twin.front_body_length
+        ).roll_inertia()
+    )
+
+
 class StickModel:
     """The steady model of one rig geometry (lattice, chord, density), parameters by name."""
 
-    def __init__(self, cfg: RigConfig):
+    def __init__(self, cfg: RigConfig, inertia: float | None = None):
         self.cfg = cfg
+        #: Roll moment of inertia, kg m^2 (only the ramp-rate form uses it): the twin's.
+        self.inertia = inertia if inertia is not None else roll_inertia(cfg)
         te = None if cfg.te is None else replace(cfg.te, effectiveness=1.0)
         le = None if cfg.le is None else replace(cfg.le, effectiveness=1.0)
-        lat = cfg.with_(te=te, le=le).build_lattice()
+        lat = cfg.with_(
+            te=te, le=le, lattice=replace(cfg.lattice, lift_slope_factor=1.0)
+        ).build_lattice()
         aero = VortexLattice.assemble(lat)
         g = aero.steady(aero.transfer)
         d0 = np.add(*loads.moment_vectors(lat, 0.0))
@@ -118,12 +150,22 @@ class StickModel:
         self.span_over_chord = lat.span
 
     def H(self, theta: dict[str, float]) -> FloatArray:
-        """H of rollwing_ros.aeroelastic.steady at these parameters."""
+        """H of rollwing_ros.aeroelastic.steady at these parameters (the incidence columns,
+        twist's and roll rate's, times ``lattice.lift_slope_factor``: the lattice's own
+        rollwing_ros.aero.uvlm.transfer_matrix does the same)."""
         xe = theta[ELASTIC_AXIS]
         h = np.vstack([self._h_d0 + xe * (self._h_d1 - self._h_d0), self._h_c])
+        h[:, :2] *= theta.get(LIFT_SLOPE, 1.0)
         h[:, 2] *= theta[TE]
         h[:, 3] *= theta[LE]
         return h
+
+    def friction(self, theta: dict[str, float], u: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """Breakaway and sliding moments (N m, both wings) at the airspeeds ``u``: the Coulomb
+        moments times (1 + kappa q), q = rho U^2 / 2, kappa = ``friction.load_factor`` (0 unless
+        given: the load-dependent candidate of calibration.forms)."""
+        load = 1.0 + theta.get(LOAD_FACTOR, 0.0) * 0.5 * self.cfg.air_density * u**2
+        return theta[BREAKAWAY] * load, theta[SLIDING] * load
 
     def _q(self, u: FloatArray) -> FloatArray:
         return self.cfg.air_density * u**2 * self.cfg.chord**3
@@ -173,12 +215,68 @@ class StickModel:
         """Steady roll rate p, rad/s (paper sign), of the wing rolling in ``direction`` (+-1)
         against the sliding friction (Eq. 15); NaN beyond divergence."""
         h, b, _, k_eff = self._rest(theta, u, eta_te, eta_le, locked)
-        m_fric = direction * theta[SLIDING] / (2.0 * self._q(u))
+        m_fric = direction * self.friction(theta, u)[1] / (2.0 * self._q(u))
         with np.errstate(divide="ignore", invalid="ignore"):
             _, p_free, stiff = rolling_state(h, k_eff, b, m_fric, spring_locked=False)
             _, p_locked, _ = rolling_state(h, k_eff, b, m_fric, spring_locked=True)
         p_bar = np.where(locked, p_locked, np.where(stiff > 0.0, p_free, np.nan))
         out: FloatArray = p_bar * u / self.cfg.chord
+        if theta.get(STRIBECK, 0.0) > 0.0 or theta.get(VISCOUS, 0.0) > 0.0:
+            out = self._stribeck_rate(theta, u, eta_te, eta_le, locked, direction, out)
+        return out
+
+    def _stribeck_rate(
+        self,
+        theta: dict[str, float],
+        u: FloatArray,
+        eta_te: FloatArray,
+        eta_le: FloatArray,
+        locked: NDArray[np.bool_],
+        direction: FloatArray,
+        coulomb: FloatArray,
+    ) -> FloatArray:
+        """The steady roll rate under the Stribeck law of rollwing_ros.rig.loop (rolling at
+        rate p the friction is M_s + (M_b - M_s) exp(-(p/p_S)^2) + c_v |p|): the rolling moment
+        is linear in p (roll damping C, Eq. 15), so with a = |p| of the Coulomb solution (the
+        sliding moment alone) the rate x solves (C + c_v) x + (M_b - M_s) exp(-(x/p_S)^2) = C a;
+        the largest root (the branch a wing slowing from a faster roll is on), NaN where there is
+        none (it stops)."""
+        c = self.roll_damping(theta, u, eta_te, eta_le, locked)
+        cv = theta.get(VISCOUS, 0.0)
+        ps = theta.get(STRIBECK, 0.0)
+        mb, ms = self.friction(theta, u)
+        a = np.abs(coulomb)
+        with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+            x_hi = c * a / (c + cv)
+            t = np.linspace(0.0, 1.0, STRIBECK_GRID)
+            x = x_hi[:, None] * t[None, :]
+            drop = (mb - ms)[:, None] * (np.exp(-((x / ps) ** 2)) if ps > 0.0 else (x == 0.0))
+            f = (c + cv)[:, None] * x + drop - (c * a)[:, None]
+            below = f <= 0.0
+            last = STRIBECK_GRID - 1 - np.argmax(below[:, ::-1], axis=1)
+            nxt = np.minimum(last + 1, STRIBECK_GRID - 1)
+            rows = np.arange(u.size)
+            f0, f1 = f[rows, last], f[rows, nxt]
+            frac = np.where(f1 > f0, -f0 / (f1 - f0), 0.0)
+            root = x[rows, last] + frac * (x[rows, nxt] - x[rows, last])
+            ok = below.any(axis=1) & np.isfinite(coulomb) & (np.sign(coulomb) == direction)
+        out: FloatArray = np.where(ok, direction * root, np.nan)
+        return out
+
+    def stop_moment(self, theta: dict[str, float], path: Path) -> FloatArray:
+        """Rolling, the wing stops where |moment at rest| falls below this (N m): the sliding
+        moment under the dry law; under the Stribeck law the least friction plus damping moment
+        over the rates it can roll at, min over p of (C + c_v) p + M_s + (M_b - M_s) exp(-(p/p_S)^2)
+        (below it no steady roll exists)."""
+        mb, ms = self.friction(theta, path.airspeed)
+        ps = theta.get(STRIBECK, 0.0)
+        if ps <= 0.0:
+            return ms
+        c = self.roll_damping(theta, path.airspeed, path.eta_te, path.eta_le, path.locked)
+        c = np.nan_to_num(c, nan=0.0) + theta.get(VISCOUS, 0.0)
+        x = ps * np.linspace(1e-9, 4.0, STRIBECK_GRID)
+        g = c[:, None] * x[None, :] + (mb - ms)[:, None] * np.exp(-((x / ps) ** 2))[None, :]
+        out: FloatArray = ms + g.min(axis=1)
         return out
 
     def scan(
@@ -186,32 +284,127 @@ class StickModel:
     ) -> tuple[list[int], list[Event]]:
         """The stick rule along ``path`` from the regime ``rolling`` (0 at rest, +-1 rolling):
         the direction of roll at each path speed (0 stuck) and the events."""
-        m = self.rest_moment(theta, path.airspeed, path.eta_te, path.eta_le, path.locked)
-        m_list = np.nan_to_num(m, nan=0.0).tolist()
-        u = path.airspeed.tolist()
-        mb, ms = theta[BREAKAWAY], theta[SLIDING]
-        d = rolling
-        dirs: list[int] = []
+        if theta.get(RAMP_RATE, 0.0) > 0.0:
+            return self._scan_dynamic(theta, path, rolling)
+        m = np.nan_to_num(
+            self.rest_moment(theta, path.airspeed, path.eta_te, path.eta_le, path.locked), nan=0.0
+        )
+        u = path.airspeed
+        mb, _ = self.friction(theta, u)
+        ms = self.stop_moment(theta, path)
+        n = u.size
+        dirs = np.zeros(n, int)
         events: list[Event] = []
 
         def cross(i: int, f0: float, f1: float, kind: str) -> None:
+            f0, f1 = float(f0), float(f1)
             frac = 0.0 if i == 0 or f0 == f1 else min(max(f0 / (f0 - f1), 0.0), 1.0)
-            u0 = u[i - 1] if i > 0 else u[0]
-            events.append(Event(kind, u0 + (u[i] - u0) * frac, i - 1 + frac))
+            u0 = float(u[i - 1] if i > 0 else u[0])
+            events.append(Event(kind, u0 + (float(u[i]) - u0) * frac, i - 1 + frac))
 
-        prev = m_list[0]
-        for i, mi in enumerate(m_list):
-            if d != 0 and d * mi <= ms:
-                cross(i, d * prev - ms, d * mi - ms, STOP)
+        # From one change of regime to the next by a vectorised search: at rest the first speed
+        # where |m| exceeds the breakaway moment, rolling the first where d m falls to the
+        # sliding moment (where it also exceeds the breakaway it breaks free the other way).
+        i, d = 0, rolling
+        while i < n:
+            hit = np.abs(m[i:]) > mb[i:] if d == 0 else d * m[i:] <= ms[i:]
+            k = int(np.argmax(hit))
+            if not hit[k]:
+                dirs[i:] = d
+                break
+            j = i + k
+            h = j - 1 if j else 0
+            dirs[i:j] = d
+            if d == 0:
+                cross(j, abs(m[h]) - mb[h], abs(m[j]) - mb[j], START)
+                d = 1 if m[j] > 0.0 else -1
+            else:
+                cross(j, d * m[h] - ms[h], d * m[j] - ms[j], STOP)
                 d = 0
-                if abs(mi) > mb:  # breaks free the other way at once
-                    d = 1 if mi > 0.0 else -1
+                if abs(m[j]) > mb[j]:  # breaks free the other way at once
+                    d = 1 if m[j] > 0.0 else -1
                     events.append(Event(START, events[-1].airspeed, events[-1].position))
-            elif d == 0 and abs(mi) > mb:
-                cross(i, abs(prev) - mb, abs(mi) - mb, START)
+            dirs[j] = d
+            i = j + 1
+        return dirs.tolist(), events
+
+    def roll_damping(
+        self,
+        theta: dict[str, float],
+        u: FloatArray,
+        eta_te: FloatArray,
+        eta_le: FloatArray,
+        locked: NDArray[np.bool_],
+    ) -> FloatArray:
+        """Aerodynamic roll damping of both wings, N m s/rad: minus the rolling moment's
+        derivative in p with the twist following (Eqs. 13, 15: the steady roll rate is linear in
+        the friction moment, dp/dM = 1/(-C)); NaN beyond divergence."""
+        h, _, _, k_eff = self._rest(theta, u, eta_te, eta_le, locked)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            det = k_eff * h[1, 1] - h[0, 1] * h[1, 0]
+            slope = np.where(locked, 1.0 / h[1, 1], k_eff / det)
+            dp_dm = slope * u / self.cfg.chord / (2.0 * self._q(u))
+            out: FloatArray = np.where(dp_dm < 0.0, -1.0 / dp_dm, np.nan)
+        return out
+
+    def _scan_dynamic(
+        self, theta: dict[str, float], path: Path, rolling: int
+    ) -> tuple[list[int], list[Event]]:
+        """The stick rule with the wing's roll inertia I (``inertia``) while the tunnel changes
+        its speed at ``tunnel.ramp_rate`` a (m/s^2) between path speeds: the paper's reading of
+        stop < start ("an inertial rolling moment when the flow velocity is decreasing and the
+        wing is still rolling"). Rolling in direction d, I dp/dt = C (p_s - p) with C the roll
+        damping and p_s the steady rate against the sliding friction (Eq. 15), integrated exactly
+        over each step of dt = |dU|/a (C and p_s held); the wing stops where p reaches 0 (placed
+        within the step) and the stick rule decides there; from rest it breaks free as in
+        ``scan``."""
+        a = theta[RAMP_RATE]
+        u_a = path.airspeed
+        te, le, lk = path.eta_te, path.eta_le, path.locked
+        m = np.nan_to_num(self.rest_moment(theta, u_a, te, le, lk), nan=0.0).tolist()
+        mb_a, _ = self.friction(theta, u_a)
+        mb = mb_a.tolist()
+        ones = np.ones_like(u_a)
+        p_plus = np.nan_to_num(self.rolling_rate(theta, u_a, te, le, lk, ones), nan=0.0).tolist()
+        p_minus = np.nan_to_num(self.rolling_rate(theta, u_a, te, le, lk, -ones), nan=0.0).tolist()
+        damping = self.roll_damping(theta, u_a, te, le, lk)
+        tau = np.nan_to_num(self.inertia / damping, nan=0.0, posinf=0.0).tolist()
+        u = u_a.tolist()
+        d = rolling
+        p = 0.0 if d == 0 else (p_plus[0] if d > 0 else p_minus[0])
+        dirs: list[int] = []
+        events: list[Event] = []
+        for i, mi in enumerate(m):
+            du = abs(u[i] - u[i - 1]) if i else 0.0
+            dt = du / a
+            if d != 0:
+                target = p_plus[i] if d > 0 else p_minus[i]
+                decay = math.exp(-dt / tau[i]) if tau[i] > 0.0 else 0.0
+                p_new = target + (p - target) * decay
+                if d * p_new <= 0.0:
+                    frac = 1.0
+                    ratio = (p - target) / -target if d * target < 0.0 else 0.0
+                    if ratio >= 1.0 and tau[i] > 0.0 and dt > 0.0:
+                        frac = min(tau[i] * math.log(ratio) / dt, 1.0)
+                    u0 = u[i - 1] if i else u[0]
+                    events.append(Event(STOP, u0 + (u[i] - u0) * frac, i - 1 + frac))
+                    d, p = 0, 0.0
+                    if abs(mi) > mb[i]:
+                        d = 1 if mi > 0.0 else -1
+                        events.append(Event(START, events[-1].airspeed, events[-1].position))
+                else:
+                    p = p_new
+            elif abs(mi) > mb[i]:
+                prev = m[i - 1] if i else mi
+                f0, f1 = abs(prev) - (mb[i - 1] if i else mb[i]), abs(mi) - mb[i]
+                frac = 0.0 if i == 0 or f0 == f1 else min(max(f0 / (f0 - f1), 0.0), 1.0)
+                u0 = u[i - 1] if i else u[0]
+                events.append(Event(START, u0 + (u[i] - u0) * frac, i - 1 + frac))
                 d = 1 if mi > 0.0 else -1
+                target = p_plus[i] if d > 0 else p_minus[i]
+                decay = math.exp(-dt * (1.0 - frac) / tau[i]) if tau[i] > 0.0 else 0.0
+                p = d * max(d * target * (1.0 - decay), 0.0)
             dirs.append(d)
-            prev = mi
         return dirs, events
 
 

@@ -1,222 +1,223 @@
-"""The paper's experiment as a measurement (REPRODUCTION.md): the twin calibrated on the r = 0
-speeds alone predicts r = +1 and r = -1, held out, against the experiment and the paper's own
-theory; then calibrated on every printed speed (rollwing_ros.calibration, paper_speeds.yaml)."""
+"""The paper's experiment as a measurement (REPRODUCTION.md): every candidate model form
+(rollwing_ros.calibration.forms) cross-validated on the paper's printed speeds, each run left out
+in turn and the r = 0 run alone (the paper's own calibration), against the paper's own theory on
+the same events; the r = -1 falling stop at 19.1 m/s read both ways; the chosen form's prediction
+of the held-out runs with 95 % intervals (calibration.prediction, calibration.posterior)."""
 
 from __future__ import annotations
 
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
 from rollwing_ros.aeroelastic.config import load_config
-from rollwing_ros.calibration import output
-from rollwing_ros.calibration.fit import FitResult, calibrate, match_event
-from rollwing_ros.calibration.measurements import Run
-from rollwing_ros.calibration.parameters import DEFAULT_FIT, PARAMETERS
+from rollwing_ros.calibration import crossval as cv
+from rollwing_ros.calibration import prediction
+from rollwing_ros.calibration.forms import DEFAULT_FORM, FORMS
+from rollwing_ros.calibration.parameters import PARAMETERS
+from rollwing_ros.calibration.prediction_figure import prediction_figure
 from rollwing_ros.calibration.speeds import PAPER_SPEEDS, read_speeds
 from rollwing_ros.calibration.stick_model import StickModel, starting_point
 from rollwing_ros.rig.twin_config import twin_from_dict
-from rollwing_ros.validation import paper
 
-#: The paper's theory (with friction) beside each printed experimental event, where it prints one.
-THEORY_KEYS = {
-    "rising band low (stop)": ("friction_band", 0),
-    "rising band high (start)": ("friction_band", 1),
-    "falling band high (stop)": ("friction_band", 1),
-    "falling band low (start)": ("friction_band", 0),
-}
+#: MCMC steps per walker in the study (half burn-in).
+STEPS = 400
 
 
-def _events(model: StickModel, run: Run, theta: dict[str, float]) -> list[float | None]:
-    _, events = model.scan(theta, run.path)
-    used: set[int] = set()
-    out = []
-    for e in run.events:
-        m = match_event(events, e.kind, e.position, used)
-        out.append(None if m is None else round(m.airspeed, 2))
-    return out
-
-
-def _params(res: FitResult) -> dict[str, Any]:
-    return {
-        n: {
-            "value": res.values[n],
-            "ci95": res.ci95.get(n),
-            "held": res.held.get(n),
-        }
-        for n in DEFAULT_FIT
-    }
-
-
-def run_study(out: Path) -> tuple[dict[str, Any], list[str], list[str]]:
-    """Fit, predict, tabulate; returns (results, markdown lines, figure names)."""
+def _setup() -> tuple[StickModel, dict[str, float]]:
     cfg = load_config("experimental_rig")
     model = StickModel(cfg)
-    start = starting_point(model, cfg, twin_from_dict(cfg.extra["twin"]))
-    runs = read_speeds(PAPER_SPEEDS)
-    r0 = [r for r in runs if r.name == "r0_flexible"]
-    fit_r0 = calibrate(model, r0, start, DEFAULT_FIT)
-    fit_all = calibrate(model, runs, start, DEFAULT_FIT)
-    rows: list[dict[str, Any]] = []
-    for run in runs:
-        r = run.name.split("_")[0][1:]
-        ev = {
-            k: _events(model, run, th)
-            for k, th in (("twin", start), ("r0", fit_r0.values), ("all", fit_all.values))
-        }
-        for i, e in enumerate(run.events):
-            label = e.label.removeprefix(run.name + " ")
-            key = THEORY_KEYS.get(label)
-            theory = None
-            if key is not None:
-                theory = paper.EXPERIMENT[r][key[0]][key[1]]
-            rows.append(
-                {
-                    "run": run.name,
-                    "event": label,
-                    "experiment": e.speed,
-                    "paper_theory": theory,
-                    "twin": ev["twin"][i],
-                    "calibrated_r0": ev["r0"][i],
-                    "calibrated_all": ev["all"][i],
-                    "held_out": run.name != "r0_flexible",
-                }
-            )
+    return model, starting_point(model, cfg, twin_from_dict(cfg.extra["twin"]))
 
-    def rms(key: str, held_out: bool | None) -> float | None:
-        d = [
-            (row[key] - row["experiment"]) ** 2
-            for row in rows
-            if row[key] is not None and (held_out is None or row["held_out"] == held_out)
-        ]
-        return round((sum(d) / len(d)) ** 0.5, 3) if d else None
 
-    summary = {
-        key: {"r0": rms(key, False), "held_out": rms(key, True), "all": rms(key, None)}
-        for key in ("paper_theory", "twin", "calibrated_r0", "calibrated_all")
+def form_row(name: str, reading: str = "band", steps: int = STEPS) -> dict[str, Any]:
+    """One form's line of the table: in-sample fit on every run, the cross-validation."""
+    model, base = _setup()
+    runs = read_speeds(PAPER_SPEEDS, reading)
+    f = FORMS[name]
+    full = cv.fit_form(model, runs, base, f)
+    in_rows = cv.event_rows(model, runs, full.values, held_out=False)
+    xv = prediction.cross_validation(model, runs, base, f, steps)
+    r0 = next(x for x in xv["folds"] if x["name"] == cv.R0_FOLD)
+    return {
+        "form": name,
+        "description": f.description,
+        "option": f.option,
+        "reading": reading,
+        "parameters": f.n_parameters,
+        "fitted_all": {n: full.values[n] for n in full.fitted},
+        "held_all": list(full.held),
+        "chi2_reduced_all": full.chi2_reduced,
+        "in_sample_rms": prediction.rms(in_rows),
+        "loo_rms": xv["leave_one_run_out"]["rms"],
+        "loo_coverage": xv["leave_one_run_out"]["coverage"],
+        "r0_rms": r0["rms"],
+        "r0_coverage": r0["coverage"],
+        "r0_rms_where_theory": r0["rms_where_theory"],
+        "theory_r0_rms": r0["theory_rms"],
+        "loo_rms_where_theory": xv["leave_one_run_out"]["rms_where_theory"],
+        "theory_loo_rms": xv["leave_one_run_out"]["theory_rms"],
+        "folds": [{k: v for k, v in x.items() if k != "rows"} for x in xv["folds"]],
+        "r0_rows": r0["rows"],
     }
-    excluded = [why for run in runs for why in run.excluded]
-    results = {
-        "start": start,
-        "calibrated_r0": _params(fit_r0),
-        "calibrated_all": _params(fit_all),
-        "chi2_reduced": {"r0": fit_r0.chi2_reduced, "all": fit_all.chi2_reduced},
-        "events": rows,
-        "rms": summary,
-        "excluded": excluded,
+
+
+def choose(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """The best form by cross-validation (the mean of the leave-one-run-out and the r = 0-only
+    RMS), the fewest parameters among those within 0.05 m/s of it."""
+    score = {r["form"]: 0.5 * (r["loo_rms"] + r["r0_rms"]) for r in rows}
+    best = min(score.values())
+    near = [r for r in rows if score[r["form"]] <= best + 0.05]
+    return min(near, key=lambda r: (r["parameters"], score[r["form"]]))
+
+
+def run_study(
+    out: Path, forms: list[str] | None = None
+) -> tuple[dict[str, Any], list[str], list[str]]:
+    """Cross-validate every form (two processes), tabulate, predict with the chosen one;
+    returns (results, markdown lines, figure names)."""
+    names = forms or list(FORMS)
+    jobs = [(n, "band") for n in names] + [(DEFAULT_FORM, "rest")]
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        rows = list(pool.map(form_row, *zip(*jobs, strict=True)))
+    table = [r for r in rows if r["reading"] == "band"]
+    rest = next(r for r in rows if r["reading"] == "rest")
+    band = next(r for r in table if r["form"] == DEFAULT_FORM)
+    chosen = choose(table)
+    model, base = _setup()
+    runs = read_speeds(PAPER_SPEEDS)
+    r0 = [r.name for r in runs if cv.is_r0(r)]
+    cal = prediction.calibrate_with_posterior(
+        model, [r for r in runs if r.name in r0], base, FORMS[DEFAULT_FORM], STEPS
+    )
+    summary = {
+        "fit_runs": r0,
+        "prediction": prediction.prediction_rows(model, cal, runs, r0),
+        "curves": prediction.curves(model, cal, runs, r0),
     }
     out.mkdir(parents=True, exist_ok=True)
     fig = out / "calibration_paper_speeds"
-    s = output.summary(model, runs, fit_all, {"config": cfg.name})
-    labels = ("calibrated on r = 0", "calibrated on all")
-    output.figure(model, runs, s, fit_r0.values, fit_all.values, fig, labels)
+    prediction_figure(summary, fig)
+    results = {
+        "forms": table,
+        "default_form": DEFAULT_FORM,
+        "chosen_by_cross_validation": chosen["form"],
+        "stop_19_1": {"band": band, "rest": rest},
+        "default_prediction": summary["prediction"],
+        "default_posterior": {
+            "sigma_event_median": float(cal.posterior.sigma_event.mean()),
+            "acceptance": cal.posterior.acceptance,
+        },
+    }
     return results, markdown(results), [fig.with_suffix(".png").name]
 
 
-def _fmt(v: float | None, nd: int = 2) -> str:
+def _f(v: float | None, nd: int = 2) -> str:
     return "-" if v is None else f"{v:.{nd}f}"
 
 
+def _cov(c: dict[str, Any]) -> str:
+    hw = "-" if c["mean_half_width"] is None else f"{c['mean_half_width']:.2f}"
+    return f"{c['inside']}/{c['events']} (+-{hw})"
+
+
 def markdown(res: dict[str, Any]) -> list[str]:
+    rows = res["forms"]
+    theory = rows[0]
     md = [
-        "## The paper's experiment as a measurement: calibration and held-out prediction",
+        "## The paper's experiment as a measurement: model forms judged by prediction",
         "",
-        "`python -m rollwing_ros.calibrate --speeds paper` fits the stick model (the steady "
-        "model with the twin's breakaway and sliding friction, rollwing_ros.calibration) to the "
-        "experimental speeds the paper prints (rollwing_ros/calibration/paper_speeds.yaml, each "
-        "taken as +-0.3 m/s). Calibrated on r = 0 alone, the twin predicts r = +1 and r = -1, "
-        "which it has not seen; then it is calibrated on all of them.",
+        "`python -m rollwing_ros.calibrate --speeds paper --form FORM --cross-validate` fits a "
+        "model form (rollwing_ros/calibration/forms.py) to the experimental speeds the paper "
+        "prints (rollwing_ros/calibration/paper_speeds.yaml, each read to +-0.3 m/s) on some runs "
+        "and predicts the others: each run left out in turn (leave-one-run-out, LOO) and the "
+        "r = 0 run alone predicting r = +1 and r = -1 (the paper's own calibration). "
+        "Prediction intervals come from the posterior (emcee), with a model-discrepancy scale "
+        "estimated beside the parameters, a parameter the fitted runs do not determine drawn "
+        "from its prior; an event the model does not produce counts 10 m/s. "
+        f"{STEPS} MCMC steps per walker.",
         "",
-        "| parameter | twin (paper's model) | calibrated on r = 0 | calibrated on all |",
-        "|---|---|---|---|",
+        f"The paper's own theory (its friction bands, Figs. 10, 12, 14) on the same held-out "
+        f"events where it prints one: LOO {_f(theory['theory_loo_rms'])} m/s, r = 0 only "
+        f"{_f(theory['theory_r0_rms'])} m/s (the twin's RMS on those events alone is in the "
+        "columns marked 'bands').",
+        "",
+        "| form | parameters | in-sample RMS (all runs) | LOO RMS | LOO RMS, bands | r = 0-only RMS "
+        "| r = 0-only RMS, bands | LOO inside 95 % (mean half-width) | r = 0-only inside 95 % | "
+        "how the twin runs it |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
-    for n in DEFAULT_FIT:
-        unit = PARAMETERS[n].unit
-        cells = [f"{res['start'][n]:.4g}"]
-        for key in ("calibrated_r0", "calibrated_all"):
-            p = res[key][n]
-            cells.append(
-                f"{p['value']:.4g} (held: {p['held']})"
-                if p["held"]
-                else f"{p['value']:.4g} +- {p['ci95']:.2g}"
-            )
-        md.append(f"| {n}{' [' + unit + ']' if unit else ''} | " + " | ".join(cells) + " |")
-    chi = res["chi2_reduced"]
+    for r in rows:
+        mark = " **(chosen)**" if r["form"] == res["chosen_by_cross_validation"] else ""
+        md.append(
+            f"| `{r['form']}`{mark}: {r['description']} | {r['parameters']} | "
+            f"{_f(r['in_sample_rms'])} | {_f(r['loo_rms'])} | {_f(r['loo_rms_where_theory'])} | "
+            f"{_f(r['r0_rms'])} | {_f(r['r0_rms_where_theory'])} | {_cov(r['loo_coverage'])} | "
+            f"{_cov(r['r0_coverage'])} | {r['option']} |"
+        )
+    md += ["", "Fitted on every run (least squares):", ""]
+    for r in rows:
+        vals = ", ".join(
+            f"{n} {v:.4g}{' ' + PARAMETERS[n].unit if PARAMETERS[n].unit else ''}"
+            for n, v in r["fitted_all"].items()
+        )
+        held = f"; held {', '.join(r['held_all'])}" if r["held_all"] else ""
+        md.append(f"- `{r['form']}`: {vals}{held}.")
+    md += ["", *interpretation(res), ""]
+    s = res["stop_19_1"]
     md += [
+        "The r = -1 falling stop at 19.1 m/s, read both ways with the form "
+        f"`{res['default_form']}`: as the top of a falling stuck band (its restart not printed), "
+        f"LOO RMS {_f(s['band']['loo_rms'])}, r = 0-only {_f(s['band']['r0_rms'])}; as the wing "
+        f"at rest for good (left out of fits; no model deciding at rest by the airspeed reaches "
+        f"it, and the 19.1 m/s is not predicted), LOO RMS {_f(s['rest']['loo_rms'])}, r = 0-only "
+        f"{_f(s['rest']['r0_rms'])} on one event fewer. calibrate reads it as a band top by "
+        "default (`--stop-above-start band`): the stick rule can produce it, and a wing at rest "
+        "for good below 19.1 m/s contradicts its own start at 12 m/s on the way up.",
         "",
-        f"Reduced chi-square: {chi['r0']:.2f} (r = 0), {chi['all']:.2f} (all).",
+        f"The default form `{res['default_form']}` calibrated on r = 0 alone predicting the "
+        "held-out runs (posterior median and 95 % prediction interval of a measurement):",
         "",
-        "| run | event | experiment | paper's theory | twin | calibrated r = 0 | calibrated all |",
+        "| run | event | measured | predicted | 95 % interval | inside | paper's theory |",
         "|---|---|---|---|---|---|---|",
     ]
-    for row in res["events"]:
-        held = " (held out)" if row["held_out"] else ""
+    for p in res["default_prediction"]:
+        iv = "-" if p["low"] is None else f"{p['low']:.2f}-{p['high']:.2f}"
+        inside = (
+            "-" if p["low"] is None else ("yes" if p["low"] <= p["measured"] <= p["high"] else "no")
+        )
+        held = " (held out)" if p["held_out"] else " (fitted)"
         md.append(
-            f"| {row['run']}{held} | {row['event']} | {row['experiment']:.1f} | "
-            f"{_fmt(row['paper_theory'], 1)} | {_fmt(row['twin'])} | {_fmt(row['calibrated_r0'])} | "
-            f"{_fmt(row['calibrated_all'])} |"
+            f"| {p['run']}{held} | {p['event']} | {p['measured']:.1f} | {_f(p['predicted'])} | "
+            f"{iv} | {inside} | {_f(p['theory'], 1)} |"
         )
-    r = res["rms"]
-    md += [
-        "",
-        "RMS distance from the experiment's speeds, m/s (r = 0 / held-out r = +-1 / all): "
-        + "; ".join(
-            f"{name} {_fmt(r[key]['r0'])} / {_fmt(r[key]['held_out'])} / {_fmt(r[key]['all'])}"
-            for key, name in (
-                ("paper_theory", "paper's theory (bands only)"),
-                ("twin", "twin"),
-                ("calibrated_r0", "calibrated on r = 0"),
-                ("calibrated_all", "calibrated on all"),
-            )
-        )
-        + ".",
-        "",
-    ]
-    md += interpretation(res)
-    for why in res["excluded"]:
-        md.append(f"Left out: {why}.")
     md += ["", "![calibration](calibration_paper_speeds.png)", ""]
     return md
 
 
 def interpretation(res: dict[str, Any]) -> list[str]:
     """What the numbers say, from the numbers."""
-    k0 = res["start"]["torsional_stiffness"]
-    k1 = res["calibrated_r0"]["torsional_stiffness"]["value"]
-    le = res["calibrated_all"]["effectiveness.leading_edge"]
-    rms = res["rms"]
-    starts = {
-        row["run"]: row
-        for row in res["events"]
-        if row["event"] == "rising start" and row["held_out"]
-    }
-    miss = ", ".join(
-        f"{run.split('_')[0]} predicted {_fmt(row['calibrated_r0'], 1)} m/s against "
-        f"{row['experiment']:.1f}"
-        for run, row in starts.items()
-    )
+    rows = res["forms"]
+    best = min(rows, key=lambda r: r["loo_rms"])
+    best_r0 = min(rows, key=lambda r: r["r0_rms"])
+    theory = rows[0]
+    chosen = next(r for r in rows if r["form"] == res["chosen_by_cross_validation"])
+    target = 0.8
+    reached = [r["form"] for r in rows if r["loo_rms"] <= target and r["r0_rms"] <= target]
     out = [
-        f"What it says. Calibrated on r = 0 the stiffness falls from {k0:.4g} to {k1:.4g} N m/rad "
-        f"({100 * (k1 / k0 - 1):+.0f} %): the measured reversal band lies below the model's, and "
-        f"the r = 0 speeds come within {_fmt(rms['calibrated_r0']['r0'])} m/s RMS. The held-out "
-        f"r = +-1 speeds are then predicted within {_fmt(rms['calibrated_r0']['held_out'])} m/s "
-        f"RMS (the twin with the paper's parameters: {_fmt(rms['twin']['held_out'])}). The "
-        f"prediction misses the starts most ({miss}): the leading edge's share of the moment "
-        "at rest is not the model's.",
+        f"What it says. The best leave-one-run-out RMS is {best['loo_rms']:.2f} m/s "
+        f"(`{best['form']}`), the best r = 0-only RMS {best_r0['r0_rms']:.2f} m/s "
+        f"(`{best_r0['form']}`); cross-validation chooses `{chosen['form']}` "
+        f"(LOO {chosen['loo_rms']:.2f}, r = 0 only {chosen['r0_rms']:.2f}, "
+        f"{chosen['parameters']} parameters). "
+        + (
+            f"Forms at or below {target} m/s on both: {', '.join(reached)}."
+            if reached
+            else f"No form gets to {target} m/s on both."
+        )
+        + f" On the band events alone, where the paper's theory prints a speed, the chosen form "
+        f"scores {_f(chosen['loo_rms_where_theory'])} (LOO) and "
+        f"{_f(chosen['r0_rms_where_theory'])} (r = 0 only) against the theory's "
+        f"{_f(theory['theory_loo_rms'])} and {_f(theory['theory_r0_rms'])}.",
     ]
-    if le["held"] is None:
-        out += [
-            "",
-            f"On every speed the fit takes the leading-edge factor to {le['value']:.2f} +- "
-            f"{le['ci95']:.2f}. Speeds decide only ratios of the surfaces' factors and the "
-            "friction moments (the trailing edge's factor is held at 1 and reported as "
-            "inseparable), so this is the same as a trailing-edge factor of "
-            f"{1 / le['value']:.2f} with a leading-edge factor of 1 and both friction moments "
-            f"times {1 / le['value']:.2f}. The physical reading is that one: a trailing edge "
-            "doing less than thin-airfoil theory, as hinge-gap and viscous losses make it (plain-flap corrections are typically "
-            "0.7-0.9, rollwing_ros.aero.lattice). The remaining misfit (reduced chi-square "
-            f"{res['chi2_reduced']['all']:.1f} at +-0.3 m/s) is the model's shape: with one "
-            "breakaway moment the fit finds no setting that starts r = +1 at 7.5 m/s and "
-            "r = -1 at 12 m/s while r = 0 starts at 10.3 m/s and the bands stay where they "
-            "are measured.",
-        ]
     return out

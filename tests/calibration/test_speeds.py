@@ -36,13 +36,27 @@ def test_the_papers_file_holds_every_printed_experimental_speed() -> None:
     assert all(e.sigma == 0.3 for e in r0.events)
 
 
-def test_the_r_minus_1_falling_stop_is_reported_and_left_out() -> None:
-    """Stopped for good at 19.1 m/s on the way down, yet it broke free from rest at 12 m/s on
-    the way up: the stick rule at rest cannot do both."""
-    run = next(r for r in read_speeds(PAPER_SPEEDS) if r.name == "r-1_flexible")
+def test_the_r_minus_1_falling_stop_read_as_the_wing_at_rest_is_reported_and_left_out() -> None:
+    """Read as stopped for good at 19.1 m/s on the way down, yet it broke free from rest at
+    12 m/s on the way up: the stick rule at rest cannot do both."""
+    run = next(r for r in read_speeds(PAPER_SPEEDS, "rest") if r.name == "r-1_flexible")
     assert 19.1 not in {e.speed for e in run.events}
     (why,) = run.excluded
     assert "19.10 m/s" in why and "12.00 m/s" in why and "no parameters" in why
+    assert not run.readings
+
+
+def test_the_r_minus_1_falling_stop_read_as_a_band_top_is_fitted_and_said_so() -> None:
+    """By default the same stop is the top of a falling stuck band (a stop, its restart not
+    printed): kept, labelled so, and the reading stated."""
+    run = next(r for r in read_speeds(PAPER_SPEEDS) if r.name == "r-1_flexible")
+    (e,) = [e for e in run.events if e.speed == 19.1]
+    assert e.kind == STOP and e.label.endswith("falling band high (stop)")
+    (why,) = run.readings
+    assert "19.10 m/s" in why and "top of a falling stuck band" in why
+    assert not run.excluded
+    with pytest.raises(MeasurementError, match="must be one of band, rest"):
+        read_speeds(PAPER_SPEEDS, "maybe")
 
 
 GOOD = yaml.safe_load(PAPER_SPEEDS.read_text())

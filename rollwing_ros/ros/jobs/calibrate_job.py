@@ -7,17 +7,21 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 from rollwing_ros.aeroelastic.config import ConfigError, RigConfig, load_config
-from rollwing_ros.calibration import output
-from rollwing_ros.calibration.fit import FitResult, calibrate
+from rollwing_ros.calibration import output, prediction
+from rollwing_ros.calibration.fit import FitResult
+from rollwing_ros.calibration.forms import form
 from rollwing_ros.calibration.measurements import MeasurementError, Run, read_run
 from rollwing_ros.calibration.parameters import (
     PARAMETERS,
     parse_fit,
 )
+from rollwing_ros.calibration.posterior import Posterior
+from rollwing_ros.calibration.prediction_figure import prediction_figure
 from rollwing_ros.calibration.speeds import PAPER_SPEEDS, read_speeds
 from rollwing_ros.calibration.stick_model import StickModel, starting_point
 from rollwing_ros.config.params_file import ParamsFileError, read_params_file
@@ -87,13 +91,14 @@ def recorded_values(model: StickModel, runs: list[Run], config: str) -> dict[str
     return None
 
 
-def headline(res: FitResult) -> str:
+def headline(res: FitResult, post: Posterior) -> str:
     parts = []
     for n in res.fitted:
         unit = PARAMETERS[n].unit
-        parts.append(f"{n} = {res.values[n]:.4g} +- {res.ci95[n]:.2g}{' ' + unit if unit else ''}")
+        lo, hi = post.interval(n)
+        parts.append(f"{n} = {post.median(n):.4g} [{lo:.4g}, {hi:.4g}]{' ' + unit if unit else ''}")
     held = f"; held: {', '.join(res.held)}" if res.held else ""
-    return "calibrated " + ("; ".join(parts) or "nothing") + held
+    return "calibrated (median [95 % interval]) " + ("; ".join(parts) or "nothing") + held
 
 
 def run(args: argparse.Namespace) -> int:
@@ -104,12 +109,27 @@ def run(args: argparse.Namespace) -> int:
             raise CalibrationInputError("give at least one bag or --speeds")
         if not (args.window > 0.0 and args.stuck_threshold > 0.0):
             raise CalibrationInputError("--window and --stuck-threshold must be positive")
-        fit = parse_fit(args.fit)
+        if args.steps < 50:
+            raise CalibrationInputError(f"--steps must be at least 50 (got {args.steps})")
+        model_form = form(args.form, bags=bool(args.bags))
+        if args.fit is not None:
+            model_form = replace(model_form, fit=parse_fit(args.fit))
+        fit = model_form.fit
         runs = [read_run(b, args.window, args.stuck_threshold) for b in args.bags]
         speeds = None
         if args.speeds:
             speeds = PAPER_SPEEDS if args.speeds == "paper" else Path(args.speeds)
-            runs += read_speeds(speeds)
+            runs += read_speeds(speeds, args.stop_above_start)
+        names = [r.name for r in runs]
+        fit_runs = names
+        if args.fit_runs is not None:
+            fit_runs = [n.strip() for n in args.fit_runs.split(",") if n.strip()]
+            unknown = [n for n in fit_runs if n not in names]
+            if unknown or not fit_runs:
+                raise CalibrationInputError(
+                    f"--fit-runs: no run named {', '.join(unknown) or '(none given)'}; "
+                    f"the runs are {', '.join(names)}"
+                )
         config = args.config or next(
             (r.description.config for r in runs if r.description is not None), "experimental_rig"
         )
@@ -135,7 +155,11 @@ def run(args: argparse.Namespace) -> int:
     ) as err:
         print(f"calibrate: {err}", file=sys.stderr)
         return 2
-    res = calibrate(model, runs, start, fit)
+    fitted_runs = [r for r in runs if r.name in fit_runs]
+    cal = prediction.calibrate_with_posterior(
+        model, fitted_runs, start, model_form, args.steps, args.seed
+    )
+    res = cal.fit
     bag_names = [str(b) for b in args.bags]
     inputs: dict[str, Any] = {
         "bags": bag_names,
@@ -143,18 +167,45 @@ def run(args: argparse.Namespace) -> int:
         "config": config,
         "params_file": None if args.params_file is None else str(args.params_file),
         "fit": list(fit),
+        "form": model_form.name,
+        "stop_above_start": args.stop_above_start,
     }
-    s = output.summary(model, runs, res, inputs, recorded)
+    s = output.summary(model, fitted_runs, res, inputs, recorded, cal.posterior)
+    s["fit_runs"] = fit_runs
+    s["prediction"] = prediction.prediction_rows(model, cal, runs, fit_runs)
+    s["curves"] = prediction.curves(model, cal, runs, fit_runs)
+    s["readings"] = [why for run in runs for why in run.readings]
+    if args.cross_validate:
+        s["cross_validation"] = prediction.cross_validation(
+            model, runs, start, model_form, args.steps, args.seed
+        )
     header = (
         f"Calibrated by python -m rollwing_ros.calibrate ({', '.join(bag_names) or '-'}; "
         f"speeds {inputs['speeds'] or '-'}).\n"
         f"python -m rollwing_ros.sim_node --ros-args --params-file {args.out / 'calibration.yaml'}\n"
         f"python -m rollwing_ros.experiment --params-file {args.out / 'calibration.yaml'}"
     )
-    output.write(args.out, s, output.params_yaml(res.values, config, header))
-    output.figure(model, runs, s, res.start, res.values, args.out / "calibration")
+    values = {**res.values, **{n: cal.posterior.median(n) for n in res.fitted}}
+    output.write(args.out, s, output.params_yaml(values, config, header))
+    output.figure(model, fitted_runs, s, res.start, res.values, args.out / "calibration")
+    prediction_figure(s, args.out / "prediction")
     if not args.quiet:
-        print(f"{headline(res)} ({time.perf_counter() - t0:.1f} s)")
+        print(f"{headline(res, cal.posterior)} ({time.perf_counter() - t0:.1f} s)")
+        held = [r for r in s["prediction"] if r["held_out"]]
+        if held:
+            c = prediction.coverage(s["prediction"])
+            print(
+                f"predicted {len(held)} held-out events of "
+                f"{', '.join(sorted({r['run'] for r in held}))}: RMS "
+                f"{prediction.rms(held):.2f} m/s, {c['inside']}/{c['events']} inside their "
+                "95 % prediction intervals"
+            )
+        if args.cross_validate:
+            lo = s["cross_validation"]["leave_one_run_out"]
+            print(
+                f"cross-validation ({model_form.name}): leave-one-run-out RMS {lo['rms']:.2f} m/s"
+                + "".join(f"; {f['name']}: {f['rms']:.2f}" for f in s["cross_validation"]["folds"])
+            )
         for why in s["excluded"]:
             print(f"left out: {why}")
         for g in s["sign_groups"]:

@@ -201,6 +201,14 @@ SPECS: tuple[ParamSpec, ...] = (
         *_sub("lattice", "relaxation"),
     ),
     ParamSpec(
+        "lattice.lift_slope_factor",
+        "factor on the lift of incidence, twist and roll rate (1: the lattice's own, the "
+        "paper's model; 1.346: the paper's printed 3-D C_L,alpha 1.97 over ours)",
+        0.01,
+        5.0,
+        *_sub("lattice", "lift_slope_factor"),
+    ),
+    ParamSpec(
         "aero_model",
         "unsteady aerodynamics: full (Eq. 16) or rom (Eq. 17)",
         None,
