@@ -138,4 +138,5 @@ rclpy.init()
 rclpy.shutdown()
 EOF
 "$py" -m rollwing_ros.rig.warm || die "warming the caches failed"
+"$py" -m rollwing_ros.calibration.stick_model || die "warming calibration's kernel failed"
 say "done in $((SECONDS - t_start)) s; use $py (or: source $venv/bin/activate)"

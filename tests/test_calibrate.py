@@ -54,7 +54,7 @@ def test_the_twins_own_bags_give_back_its_parameters(tmp_path: Path, truth, caps
     start |= {"effectiveness.trailing_edge": 0.85, "effectiveness.leading_edge": 0.85}
     params = tmp_path / "start.yaml"
     params.write_text(yaml.safe_dump({"rollwing_sim": {"ros__parameters": start}}))
-    argv = [*map(str, BAGS), "--params-file", str(params), "--form", "breakaway_sliding"]
+    argv = [*map(str, BAGS), "--params-file", str(params), "--form", "twin"]
     assert calibrate.main([*argv, "--out", str(out)]) == 0
     s = no_nan((out / "calibration.json").read_text())
     assert set(s["fitted"]) == set(calibrate.DEFAULT_FIT) and not s["held"]

@@ -142,8 +142,6 @@ def test_the_installed_main_job_and_compare(installed: tuple[Installation, Path]
             str(recorded),
             "--params-file",
             str(start),
-            "--form",
-            "breakaway_sliding",
             "--out",
             str(cal),
         ],

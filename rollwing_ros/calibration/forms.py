@@ -12,7 +12,9 @@ The forms and their sources:
 - ``coulomb``: the paper's friction exactly, one Coulomb moment M_d for rest and rolling
   (Eqs. 3, 24-25: sliding = breakaway), quasi-static (the paper's wing has no inertia).
 - ``breakaway_sliding``: a breakaway moment above the sliding one (static above kinetic
-  friction, the twin's law since the start; rollwing_ros.rig.rig.DryFriction).
+  friction, the twin's law since the start; rollwing_ros.rig.rig.DryFriction), the surfaces'
+  factors within the physical 0.05-1 (losses only); ``twin`` the same law within the twin's
+  ranges (factors up to 2), calibrate's default on bags.
 - ``ramp`` and ``ramp_sliding``: the test procedure. The paper explains stop < start by "an
   inertial rolling moment when the flow velocity is decreasing and the wing is still rolling";
   that needs the wing's roll inertia (rollwing_ros.rig.inertia) and a tunnel that changes its speed
@@ -124,6 +126,12 @@ FORMS: dict[str, ModelForm] = {
             bounds=_PHYS,
         ),
         ModelForm(
+            "twin",
+            "the twin's law and ranges: breakaway above sliding, factors 0.05-2 (bags' default)",
+            _BASE,
+            bounds={TE: (0.05, MAX_EFFECTIVENESS), LE: (0.05, MAX_EFFECTIVENESS)},
+        ),
+        ModelForm(
             "ramp",
             "one Coulomb moment, the wing's roll inertia and the tunnel's ramp rate",
             (STIFFNESS, BREAKAWAY, TE, LE, RAMP_RATE),
@@ -211,9 +219,10 @@ FORMS: dict[str, ModelForm] = {
 #: experiment chooses (the best mean of the leave-one-run-out and r = 0-only RMS, the fewest
 #: parameters among those within 0.05 m/s of it: REPRODUCTION.md, python -m rollwing_ros.reproduce).
 DEFAULT_FORM = "paper_3d"
-#: The form calibrate uses when bags are given: the law the twin runs by default, whose every
+#: The form calibrate uses when bags are given: the law the twin runs by default, within the
+#: twin's own ranges (a bag is the twin's, or a rig's recorded as the twin records), whose every
 #: parameter (both surfaces' factors too) a run with roll rates determines.
-BAG_FORM = "breakaway_sliding"
+BAG_FORM = "twin"
 AUTO = "auto"
 
 

@@ -172,7 +172,7 @@ def sample(
     runs: list[Run],
     fit: FitResult,
     form: ModelForm,
-    steps: int = 600,
+    steps: int = 400,
     burn: int = 300,
     seed: int = 0,
 ) -> Posterior:

@@ -35,7 +35,7 @@ def calibrate_with_posterior(
     runs: list[Run],
     base: dict[str, float],
     form: ModelForm,
-    steps: int = 600,
+    steps: int = 400,
     seed: int = 0,
 ) -> Calibrated:
     t0 = time.perf_counter()
@@ -142,7 +142,7 @@ def cross_validation(
     runs: list[Run],
     base: dict[str, float],
     form: ModelForm,
-    steps: int = 600,
+    steps: int = 400,
     seed: int = 0,
 ) -> dict[str, Any]:
     """Every fold of crossval.folds: its held-out rows, RMS (all held-out events; and on the

@@ -31,6 +31,7 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
+from numba import njit
 from numpy.typing import NDArray
 
 from rollwing_ros.aero import loads
@@ -55,8 +56,8 @@ from rollwing_ros.rig.inertia import InertiaModel
 from rollwing_ros.rig.rig import DryFriction
 from rollwing_ros.rig.twin_config import TwinConfig, twin_from_dict
 
-#: Points of the grid on which the Stribeck law's steady rolling is solved (per path speed).
-STRIBECK_GRID = 256
+#: Bisections of the Stribeck law's steady roll (each halves the bracket: 2^-40 of it).
+STRIBECK_BISECTIONS = 40
 
 FloatArray = NDArray[np.floating[Any]]
 
@@ -116,6 +117,32 @@ class Path:
         down = np.arange(top - step, low - 1e-9, -step)
         u = np.concatenate([up, down])
         return cls(u, np.full(u.size, eta_te), np.full(u.size, eta_le), np.full(u.size, locked))
+
+
+def _stribeck_minimum(
+    slope: FloatArray, drop: FloatArray, ps: float
+) -> tuple[FloatArray, FloatArray]:
+    """Where g(x) = slope x + drop exp(-(x/p_S)^2) (x >= 0) has its local minimum beyond its
+    local maximum, and g there; (0, drop) where g only rises (g'(x) = 0 needs slope p_S/drop =
+    2 y exp(-y^2), y = x/p_S, whose largest value is sqrt(2/e) at y = 1/sqrt 2). The root beyond
+    1/sqrt 2 by bisection (the function falls there)."""
+    zero = np.zeros_like(slope)
+    if ps <= 0.0:
+        return zero, zero
+    with np.errstate(invalid="ignore", divide="ignore"):
+        k = slope * ps / drop
+    interior = np.isfinite(k) & (k > 0.0) & (k < math.sqrt(2.0 / math.e))
+    lo = np.full_like(slope, 1.0 / math.sqrt(2.0))
+    hi = np.full_like(slope, 8.0)
+    for _ in range(STRIBECK_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        above = 2.0 * mid * np.exp(-(mid**2)) > k
+        lo = np.where(above, mid, lo)
+        hi = np.where(above, hi, mid)
+    y = 0.5 * (lo + hi)
+    x = np.where(interior, ps * y, 0.0)
+    g = np.where(interior, slope * x + drop * np.exp(-(y**2)), drop)
+    return x, np.minimum(g, drop)
 
 
 def roll_inertia(cfg: RigConfig) -> float:
@@ -238,45 +265,50 @@ class StickModel:
         """The steady roll rate under the Stribeck law of rollwing_ros.rig.loop (rolling at
         rate p the friction is M_s + (M_b - M_s) exp(-(p/p_S)^2) + c_v |p|): the rolling moment
         is linear in p (roll damping C, Eq. 15), so with a = |p| of the Coulomb solution (the
-        sliding moment alone) the rate x solves (C + c_v) x + (M_b - M_s) exp(-(x/p_S)^2) = C a;
-        the largest root (the branch a wing slowing from a faster roll is on), NaN where there is
-        none (it stops)."""
+        sliding moment alone) the rate x solves f(x) = (C + c_v) x + (M_b - M_s) exp(-(x/p_S)^2)
+        - C a = 0; the largest root (the branch a wing slowing from a faster roll is on), found
+        by bisection beyond f's local minimum (``_stribeck_minimum``); NaN where f stays above 0
+        there (no steady roll: it stops)."""
         c = self.roll_damping(theta, u, eta_te, eta_le, locked)
         cv = theta.get(VISCOUS, 0.0)
         ps = theta.get(STRIBECK, 0.0)
         mb, ms = self.friction(theta, u)
+        dm = mb - ms
         a = np.abs(coulomb)
         with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-            x_hi = c * a / (c + cv)
-            t = np.linspace(0.0, 1.0, STRIBECK_GRID)
-            x = x_hi[:, None] * t[None, :]
-            drop = (mb - ms)[:, None] * (np.exp(-((x / ps) ** 2)) if ps > 0.0 else (x == 0.0))
-            f = (c + cv)[:, None] * x + drop - (c * a)[:, None]
-            below = f <= 0.0
-            last = STRIBECK_GRID - 1 - np.argmax(below[:, ::-1], axis=1)
-            nxt = np.minimum(last + 1, STRIBECK_GRID - 1)
-            rows = np.arange(u.size)
-            f0, f1 = f[rows, last], f[rows, nxt]
-            frac = np.where(f1 > f0, -f0 / (f1 - f0), 0.0)
-            root = x[rows, last] + frac * (x[rows, nxt] - x[rows, last])
-            ok = below.any(axis=1) & np.isfinite(coulomb) & (np.sign(coulomb) == direction)
-        out: FloatArray = np.where(ok, direction * root, np.nan)
+            ce = c + cv
+            rhs = c * a
+
+            def f(x: FloatArray) -> FloatArray:
+                e = np.exp(-((x / ps) ** 2)) if ps > 0.0 else np.zeros_like(x)
+                out: FloatArray = ce * x + dm * e - rhs
+                return out
+
+            x_min, _ = _stribeck_minimum(ce, dm, ps)
+            lo = x_min.copy()
+            hi = np.maximum(rhs / ce, lo)
+            ok = (f(lo) <= 0.0) & np.isfinite(coulomb) & (np.sign(coulomb) == direction)
+            for _ in range(STRIBECK_BISECTIONS):
+                mid = 0.5 * (lo + hi)
+                below = f(mid) <= 0.0
+                lo = np.where(below, mid, lo)
+                hi = np.where(below, hi, mid)
+        out: FloatArray = np.where(ok, direction * 0.5 * (lo + hi), np.nan)
         return out
 
     def stop_moment(self, theta: dict[str, float], path: Path) -> FloatArray:
         """Rolling, the wing stops where |moment at rest| falls below this (N m): the sliding
         moment under the dry law; under the Stribeck law the least friction plus damping moment
-        over the rates it can roll at, min over p of (C + c_v) p + M_s + (M_b - M_s) exp(-(p/p_S)^2)
-        (below it no steady roll exists)."""
+        over the rates it can roll at, min over p > 0 of (C + c_v) p + M_s + (M_b - M_s)
+        exp(-(p/p_S)^2) (below it no steady roll exists)."""
         mb, ms = self.friction(theta, path.airspeed)
         ps = theta.get(STRIBECK, 0.0)
         if ps <= 0.0:
             return ms
         c = self.roll_damping(theta, path.airspeed, path.eta_te, path.eta_le, path.locked)
         c = np.nan_to_num(c, nan=0.0) + theta.get(VISCOUS, 0.0)
-        x = ps * np.linspace(1e-9, 4.0, STRIBECK_GRID)
-        g = c[:, None] * x[None, :] + (mb - ms)[:, None] * np.exp(-((x / ps) ** 2))[None, :]
-        out: FloatArray = ms + g.min(axis=1)
+        _, g_min = _stribeck_minimum(c, mb - ms, ps)
+        out: FloatArray = ms + g_min
         return out
 
     def scan(
@@ -361,51 +393,84 @@ class StickModel:
         a = theta[RAMP_RATE]
         u_a = path.airspeed
         te, le, lk = path.eta_te, path.eta_le, path.locked
-        m = np.nan_to_num(self.rest_moment(theta, u_a, te, le, lk), nan=0.0).tolist()
-        mb_a, _ = self.friction(theta, u_a)
-        mb = mb_a.tolist()
+        m = np.nan_to_num(self.rest_moment(theta, u_a, te, le, lk), nan=0.0)
+        mb, _ = self.friction(theta, u_a)
         ones = np.ones_like(u_a)
-        p_plus = np.nan_to_num(self.rolling_rate(theta, u_a, te, le, lk, ones), nan=0.0).tolist()
-        p_minus = np.nan_to_num(self.rolling_rate(theta, u_a, te, le, lk, -ones), nan=0.0).tolist()
+        p_plus = np.nan_to_num(self.rolling_rate(theta, u_a, te, le, lk, ones), nan=0.0)
+        p_minus = np.nan_to_num(self.rolling_rate(theta, u_a, te, le, lk, -ones), nan=0.0)
         damping = self.roll_damping(theta, u_a, te, le, lk)
-        tau = np.nan_to_num(self.inertia / damping, nan=0.0, posinf=0.0).tolist()
-        u = u_a.tolist()
-        d = rolling
-        p = 0.0 if d == 0 else (p_plus[0] if d > 0 else p_minus[0])
-        dirs: list[int] = []
-        events: list[Event] = []
-        for i, mi in enumerate(m):
-            du = abs(u[i] - u[i - 1]) if i else 0.0
-            dt = du / a
-            if d != 0:
-                target = p_plus[i] if d > 0 else p_minus[i]
-                decay = math.exp(-dt / tau[i]) if tau[i] > 0.0 else 0.0
-                p_new = target + (p - target) * decay
-                if d * p_new <= 0.0:
-                    frac = 1.0
-                    ratio = (p - target) / -target if d * target < 0.0 else 0.0
-                    if ratio >= 1.0 and tau[i] > 0.0 and dt > 0.0:
-                        frac = min(tau[i] * math.log(ratio) / dt, 1.0)
-                    u0 = u[i - 1] if i else u[0]
-                    events.append(Event(STOP, u0 + (u[i] - u0) * frac, i - 1 + frac))
-                    d, p = 0, 0.0
-                    if abs(mi) > mb[i]:
-                        d = 1 if mi > 0.0 else -1
-                        events.append(Event(START, events[-1].airspeed, events[-1].position))
-                else:
-                    p = p_new
-            elif abs(mi) > mb[i]:
-                prev = m[i - 1] if i else mi
-                f0, f1 = abs(prev) - (mb[i - 1] if i else mb[i]), abs(mi) - mb[i]
-                frac = 0.0 if i == 0 or f0 == f1 else min(max(f0 / (f0 - f1), 0.0), 1.0)
-                u0 = u[i - 1] if i else u[0]
-                events.append(Event(START, u0 + (u[i] - u0) * frac, i - 1 + frac))
-                d = 1 if mi > 0.0 else -1
-                target = p_plus[i] if d > 0 else p_minus[i]
-                decay = math.exp(-dt * (1.0 - frac) / tau[i]) if tau[i] > 0.0 else 0.0
-                p = d * max(d * target * (1.0 - decay), 0.0)
-            dirs.append(d)
-        return dirs, events
+        tau = np.nan_to_num(self.inertia / damping, nan=0.0, posinf=0.0)
+        dirs, kinds, speeds, positions = _dynamic_kernel(
+            u_a, m, mb, p_plus, p_minus, tau, float(a), int(rolling)
+        )
+        events = [
+            Event(START if k == 1 else STOP, float(v), float(x))
+            for k, v, x in zip(kinds.tolist(), speeds.tolist(), positions.tolist(), strict=True)
+        ]
+        return dirs.tolist(), events
+
+
+@njit(cache=True)
+def _dynamic_kernel(u, m, mb, p_plus, p_minus, tau, a, rolling):  # type: ignore[no-untyped-def]
+    """StickModel._scan_dynamic's loop, compiled: the direction at each path speed, and the
+    events (kind 1 start, 2 stop; speed; path position)."""
+    n = u.size
+    dirs = np.zeros(n, np.int64)
+    kinds = np.zeros(2 * n + 2, np.int64)
+    speeds = np.zeros(2 * n + 2)
+    positions = np.zeros(2 * n + 2)
+    n_ev = 0
+    d = rolling
+    p = 0.0
+    if d > 0:
+        p = p_plus[0]
+    elif d < 0:
+        p = p_minus[0]
+    for i in range(n):
+        mi = m[i]
+        du = abs(u[i] - u[i - 1]) if i > 0 else 0.0
+        dt = du / a
+        u0 = u[i - 1] if i > 0 else u[0]
+        if d != 0:
+            target = p_plus[i] if d > 0 else p_minus[i]
+            decay = np.exp(-dt / tau[i]) if tau[i] > 0.0 else 0.0
+            p_new = target + (p - target) * decay
+            if d * p_new <= 0.0:
+                frac = 1.0
+                ratio = (p - target) / -target if d * target < 0.0 else 0.0
+                if ratio >= 1.0 and tau[i] > 0.0 and dt > 0.0:
+                    frac = min(tau[i] * np.log(ratio) / dt, 1.0)
+                kinds[n_ev] = 2
+                speeds[n_ev] = u0 + (u[i] - u0) * frac
+                positions[n_ev] = i - 1 + frac
+                n_ev += 1
+                d = 0
+                p = 0.0
+                if abs(mi) > mb[i]:
+                    d = 1 if mi > 0.0 else -1
+                    kinds[n_ev] = 1
+                    speeds[n_ev] = speeds[n_ev - 1]
+                    positions[n_ev] = positions[n_ev - 1]
+                    n_ev += 1
+            else:
+                p = p_new
+        elif abs(mi) > mb[i]:
+            prev = m[i - 1] if i > 0 else mi
+            f0 = abs(prev) - (mb[i - 1] if i > 0 else mb[i])
+            f1 = abs(mi) - mb[i]
+            frac = 0.0
+            if i > 0 and f0 != f1:
+                frac = min(max(f0 / (f0 - f1), 0.0), 1.0)
+            kinds[n_ev] = 1
+            speeds[n_ev] = u0 + (u[i] - u0) * frac
+            positions[n_ev] = i - 1 + frac
+            n_ev += 1
+            d = 1 if mi > 0.0 else -1
+            target = p_plus[i] if d > 0 else p_minus[i]
+            decay = np.exp(-dt * (1.0 - frac) / tau[i]) if tau[i] > 0.0 else 0.0
+            p = d * max(d * target * (1.0 - decay), 0.0)
+        dirs[i] = d
+    return dirs, kinds[:n_ev], speeds[:n_ev], positions[:n_ev]
 
 
 def roll_rate_along(model: StickModel, theta: dict[str, float], path: Path) -> FloatArray:
@@ -437,3 +502,14 @@ def starting_point(model: StickModel, cfg: RigConfig, twin: TwinConfig) -> dict[
     sliding = spec.sliding_moment if spec.sliding_moment is not None else at_rest(spec.stop_speed)
     theta[BREAKAWAY], theta[SLIDING] = breakaway, min(sliding, breakaway)
     return theta
+
+
+def warm() -> None:
+    """Compile (or load from numba's cache) the dynamic scan's kernel: run by scripts/setup.sh
+    so that the first calibration of a ramp form does not compile it."""
+    z = np.zeros(2)
+    _dynamic_kernel(np.array([1.0, 2.0]), z, z + 1.0, z, z, z + 1.0, 1.0, 0)
+
+
+if __name__ == "__main__":
+    warm()

@@ -62,6 +62,39 @@ def form_row(name: str, reading: str = "band", steps: int = STEPS) -> dict[str, 
     }
 
 
+def inertial_reading(model: StickModel, base: dict[str, float]) -> dict[str, float]:
+    """The paper's reading of stop < start ("an inertial rolling moment when the flow velocity
+    is decreasing and the wing is still rolling") measured: at r = 0 with one Coulomb moment
+    (sliding = breakaway, the paper's friction), the stop with the tunnel quasi-static, and the
+    ramp rate (tunnel.ramp_rate, m/s^2, the twin's roll inertia) that puts the stop at the
+    paper's 5.4 m/s (bisection), beside the twin's tunnel's rate limit."""
+    from rollwing_ros.calibration.parameters import RAMP_RATE
+    from rollwing_ros.calibration.stick_model import Path as SweepPath
+    from rollwing_ros.rig.twin_config import twin_from_dict
+
+    cfg = model.cfg
+    path = SweepPath.sweep(32.0, 3.0, cfg.eta_te, 0.0, cfg.spring_locked)
+    coulomb = FORMS["coulomb"].start(base)
+
+    def stop(a: float) -> float:
+        _, ev = model.scan({**coulomb, RAMP_RATE: a}, path)
+        return ev[-1].airspeed if ev and ev[-1].kind == "stop" else 0.0
+
+    target = 5.4
+    lo, hi = 0.0, 60.0
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if stop(mid) > target else (lo, mid)
+    tunnel = twin_from_dict(cfg.extra.get("twin")).tunnel
+    return {
+        "quasi_static_stop": stop(0.0),
+        "start": model.scan(coulomb, path)[1][0].airspeed,
+        "ramp_rate_for_paper_stop": 0.5 * (lo + hi),
+        "twin_tunnel_max_rate": float(tunnel.max_rate),
+        "inertia": model.inertia,
+    }
+
+
 def choose(rows: list[dict[str, Any]]) -> dict[str, Any]:
     """The best form by cross-validation (the mean of the leave-one-run-out and the r = 0-only
     RMS), the fewest parameters among those within 0.05 m/s of it."""
@@ -72,12 +105,15 @@ def choose(rows: list[dict[str, Any]]) -> dict[str, Any]:
 
 
 def run_study(
-    out: Path, forms: list[str] | None = None
+    out: Path, forms: list[str] | None = None, steps: int | None = None
 ) -> tuple[dict[str, Any], list[str], list[str]]:
-    """Cross-validate every form (two processes), tabulate, predict with the chosen one;
-    returns (results, markdown lines, figure names)."""
+    """Cross-validate the forms (every one by default; two processes), tabulate, predict with
+    the default one; returns (results, markdown lines, figure names)."""
     names = forms or list(FORMS)
-    jobs = [(n, "band") for n in names] + [(DEFAULT_FORM, "rest")]
+    if DEFAULT_FORM not in names:
+        names = [DEFAULT_FORM, *names]
+    n_steps = steps or STEPS
+    jobs = [(n, "band", n_steps) for n in names] + [(DEFAULT_FORM, "rest", n_steps)]
     with ProcessPoolExecutor(max_workers=2) as pool:
         rows = list(pool.map(form_row, *zip(*jobs, strict=True)))
     table = [r for r in rows if r["reading"] == "band"]
@@ -85,10 +121,11 @@ def run_study(
     band = next(r for r in table if r["form"] == DEFAULT_FORM)
     chosen = choose(table)
     model, base = _setup()
+    inertial = inertial_reading(model, base)
     runs = read_speeds(PAPER_SPEEDS)
     r0 = [r.name for r in runs if cv.is_r0(r)]
     cal = prediction.calibrate_with_posterior(
-        model, [r for r in runs if r.name in r0], base, FORMS[DEFAULT_FORM], STEPS
+        model, [r for r in runs if r.name in r0], base, FORMS[DEFAULT_FORM], n_steps
     )
     summary = {
         "fit_runs": r0,
@@ -101,8 +138,10 @@ def run_study(
     results = {
         "forms": table,
         "default_form": DEFAULT_FORM,
+        "steps": n_steps,
         "chosen_by_cross_validation": chosen["form"],
         "stop_19_1": {"band": band, "rest": rest},
+        "inertial_reading": inertial,
         "default_prediction": summary["prediction"],
         "default_posterior": {
             "sigma_event_median": float(cal.posterior.sigma_event.mean()),
@@ -135,7 +174,7 @@ def markdown(res: dict[str, Any]) -> list[str]:
         "Prediction intervals come from the posterior (emcee), with a model-discrepancy scale "
         "estimated beside the parameters, a parameter the fitted runs do not determine drawn "
         "from its prior; an event the model does not produce counts 10 m/s. "
-        f"{STEPS} MCMC steps per walker.",
+        f"{res['steps']} MCMC steps per walker.",
         "",
         f"The paper's own theory (its friction bands, Figs. 10, 12, 14) on the same held-out "
         f"events where it prints one: LOO {_f(theory['theory_loo_rms'])} m/s, r = 0 only "
@@ -164,6 +203,26 @@ def markdown(res: dict[str, Any]) -> list[str]:
         held = f"; held {', '.join(r['held_all'])}" if r["held_all"] else ""
         md.append(f"- `{r['form']}`: {vals}{held}.")
     md += ["", *interpretation(res), ""]
+    ir = res["inertial_reading"]
+    md += [
+        "Where the stop below the start comes from. With one Coulomb moment (sliding = "
+        "breakaway, the paper's friction) and the tunnel changing speed slowly, the wing at r = 0 "
+        f"stops at {ir['quasi_static_stop']:.2f} m/s, where it started ({ir['start']:.2f}): the "
+        "twin's stop at about 5 m/s comes from its sliding friction below the breakaway, not "
+        "from its inertia (its sweeps wait at each point). The paper's reading, the wing's "
+        "inertia carrying it on while the flow slows, needs with the twin's roll inertia "
+        f"({ir['inertia']:.3g} kg m^2) a tunnel slowing at {ir['ramp_rate_for_paper_stop']:.2g} "
+        f"m/s^2 to put the stop at 5.4 m/s; the twin's tunnel is limited to "
+        f"{ir['twin_tunnel_max_rate']:.2g} m/s^2. The forms `ramp` and `ramp_sliding` fit that "
+        "rate; their scores are in the table.",
+        "",
+    ]
+    if res["chosen_by_cross_validation"] != res["default_form"]:
+        md += [
+            f"Note: calibrate's default form is `{res['default_form']}`, but this run's "
+            f"cross-validation chooses `{res['chosen_by_cross_validation']}`.",
+            "",
+        ]
     s = res["stop_19_1"]
     md += [
         "The r = -1 falling stop at 19.1 m/s, read both ways with the form "

@@ -202,8 +202,9 @@ def rolling_markdown(res: dict[str, Any]) -> list[str]:
         "changes sign "
         + ", ".join(f"{ex[k]['rigid_sign_changes']} times (r = {k})" for k in ("-1", "0", "1"))
         + ": the rigid rig has no reversal.",
-        "Stop speeds on the falling branch (paper: 5.4, 5.2, 19.1 m/s) come from the wing's roll "
-        "inertia, which the paper's model (and this one) leaves out; the twin adds it.",
+        "Stop speeds on the falling branch (paper: 5.4, 5.2, 19.1 m/s): where the stop below "
+        "the start comes from (sliding friction below the breakaway, or the wing's inertia while "
+        "the tunnel slows, the paper's reading) is measured in the calibration section below.",
         "",
         "![Fig. 10](fig10_roll_rate_r0_flexible.png) ![Fig. 11](fig11_roll_rate_r0_rigid.png)",
         "![Fig. 12](fig12_roll_rate_r1_flexible.png) ![Fig. 13](fig13_roll_rate_r1_rigid.png)",
@@ -258,7 +259,12 @@ def rolling_markdown(res: dict[str, Any]) -> list[str]:
     return md
 
 
-def write_reproduction(out: Path, log: Callable[[str], None]) -> list[str]:
+def write_reproduction(
+    out: Path,
+    log: Callable[[str], None],
+    forms: list[str] | None = None,
+    steps: int | None = None,
+) -> list[str]:
     """Compute everything, write ``out``/reproduction.json, REPRODUCTION.md and the figures;
     returns the figure paths."""
     out.mkdir(parents=True, exist_ok=True)
@@ -277,7 +283,7 @@ def write_reproduction(out: Path, log: Callable[[str], None]) -> list[str]:
     md += aero_markdown(results)
     md += ["", *rolling_markdown(results)]
     log("calibration on the paper's experimental speeds")
-    study, study_md, study_figs = run_study(out)
+    study, study_md, study_figs = run_study(out, forms, steps)
     results["calibration"] = study
     figs += study_figs
     md += ["", *study_md]

@@ -109,3 +109,39 @@ def test_perturbed_parameters_are_recovered_within_the_reported_intervals(
         assert f["ci95"] < 0.25 * truth[name], name  # an interval that says something
         assert f["recorded"] == pytest.approx(truth[name], rel=1e-9)
     assert all(math.isfinite(v) for row in s["correlation"]["matrix"] for v in row)
+
+
+#: The candidate forms whose model contains the truth (the twin's law: breakaway above sliding,
+#: the aerodynamics of the lattice): each must give the perturbed parameters back, its own extra
+#: parameter found at the twin's value (0: off). The forms that tie sliding to breakaway or fix
+#: the aerodynamics at the paper's 3-D ratios are other models by construction (their fit is
+#: checked on events their own model made: tests/calibration/test_prediction.py).
+CONTAINING = {
+    "breakaway_sliding": {},
+    "load": {"friction.load_factor": 0.0},
+    "stribeck": {"friction.stribeck_speed": 0.0},
+    "ramp_sliding": {"tunnel.ramp_rate": 0.0},
+    "le_above_one": {},
+}
+
+
+@pytest.mark.parametrize("name", sorted(CONTAINING))
+def test_every_candidate_form_that_contains_the_twin_gives_its_parameters_back(
+    recorded, tmp_path: Path, name: str
+) -> None:
+    truth, bags = recorded
+    out = tmp_path / name
+    argv = [*map(str, bags), "--form", name, "--steps", "200", "--quiet", "--out", str(out)]
+    assert calibrate.main(argv) == 0
+    s = json.loads((out / "calibration.json").read_text())
+    for n, t in truth.items():
+        f = s["fitted"][n]
+        lo, hi = f["interval95"]
+        # the stick model is not the twin (inertia, the R30A chain, the reduced-order
+        # aerodynamics): a form is held to 2 % of the truth or its interval, whichever is wider
+        assert min(lo, t * 0.98) <= t <= max(hi, t * 1.02), (name, n, f, t)
+        assert hi - lo < 0.25 * t, (name, n)
+    for n, t in CONTAINING[name].items():
+        f = s["fitted"].get(n) or s["held"][n]
+        scale = {"friction.load_factor": 2e-4, "friction.stribeck_speed": 0.5}.get(n, 0.5)
+        assert abs(f["value"] - t) < scale, (name, n, f)
