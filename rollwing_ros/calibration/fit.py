@@ -261,7 +261,7 @@ def calibrate(
         if w[-1] <= 0.0 or w[0] / w[-1] < SINGULAR:
             null = v[:, 0]
             members = [n for n, c in zip(names, null, strict=True) if abs(c) > 0.1]
-            hold = next(n for n in HOLD_ORDER if n in members) if members else names[-1]
+            hold = next((n for n in HOLD_ORDER if n in members), names[-1])
             others = ", ".join(m for m in members if m != hold)
             held[hold] = (
                 f"the data determine only a combination of it with {others}"

@@ -207,15 +207,23 @@ def params_yaml(values: dict[str, float], config: str, header: str) -> str:
 
 def markdown(s: dict[str, Any]) -> str:
     lines = ["# Calibration", ""]
+    form = s["inputs"].get("form")
     lines += [
         f"Inputs: {', '.join(s['inputs'].get('bags', [])) or '-'}; speeds: "
-        f"{s['inputs'].get('speeds') or '-'}; configuration {s['inputs']['config']}.",
+        f"{s['inputs'].get('speeds') or '-'}; configuration {s['inputs']['config']}"
+        + (f"; model form `{form}` (rollwing_ros/calibration/forms.py)" if form else "")
+        + (f"; fitted on {', '.join(s['fit_runs'])}" if s.get("fit_runs") else "")
+        + ".",
+        "",
+        "Values are posterior medians, intervals the shortest holding 95 % of the posterior "
+        "(MCMC, with a model-discrepancy scale estimated beside the parameters).",
         "",
         "| parameter | start | fitted | 95 % interval | unit | recorded |",
         "|---|---|---|---|---|---|",
     ]
     for n, f in s["fitted"].items():
-        ci = "-" if f["ci95"] is None else f"+- {f['ci95']:.4g}"
+        iv = f.get("interval95")
+        ci = "-" if iv is None else f"{iv[0]:.4g} - {iv[1]:.4g}"
         rec = "-" if f["recorded"] is None else f"{f['recorded']:.4g}"
         bound = " (at its bound)" if f["at_bound"] else ""
         lines.append(
@@ -254,7 +262,71 @@ def markdown(s: dict[str, Any]) -> str:
         "RMS before -> after: "
         + ", ".join(f"{k} {'-' if v is None else f'{v:.4g}'}" for k, v in rms.items()),
     ]
+    if "tunnel.ramp_rate" in s["fitted"]:
+        lines += [
+            "",
+            "tunnel.ramp_rate is a property of the test, not of the twin: it is not in "
+            "calibration.yaml; give it to the sweep (its profile's ramp).",
+        ]
+    lines += _prediction_lines(s)
     return "\n".join(lines) + "\n"
+
+
+def _f(v: float | None) -> str:
+    return "-" if v is None else f"{v:.2f}"
+
+
+def _prediction_lines(s: dict[str, Any]) -> list[str]:
+    """The held-out events' prediction and the cross-validation, where there are any."""
+    lines: list[str] = []
+    held = [r for r in s.get("prediction", []) if r["held_out"]]
+    for why in s.get("readings", []):
+        lines += ["", f"- **read as**: {why}"]
+    if held:
+        lines += [
+            "",
+            "## Prediction of the runs not fitted",
+            "",
+            "Median and 95 % prediction interval of a measurement (model, reading error and "
+            "discrepancy), beside a theory where the speeds file gives one.",
+            "",
+            "| run | event | measured | predicted | 95 % interval | inside | theory |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for r in held:
+            iv, inside = "-", "-"
+            if r["low"] is not None:
+                iv = f"{r['low']:.2f}-{r['high']:.2f}"
+                inside = "yes" if r["low"] <= r["measured"] <= r["high"] else "no"
+            lines.append(
+                f"| {r['run']} | {r['event']} | {r['measured']:.2f} | {_f(r['predicted'])} | "
+                f"{iv} | {inside} | {_f(r.get('theory'))} |"
+            )
+    cv = s.get("cross_validation")
+    if cv:
+        lines += [
+            "",
+            f"## Cross-validation of `{cv['form']}`",
+            "",
+            "| fold | fitted on | RMS m/s | inside 95 % | mean half-width | theory RMS (bands) "
+            "| twin RMS (bands) |",
+            "|---|---|---|---|---|---|---|",
+        ]
+        for f in cv["folds"]:
+            c = f["coverage"]
+            lines.append(
+                f"| {f['name']} | {', '.join(f['fit_runs'])} | {_f(f['rms'])} | "
+                f"{c['inside']}/{c['events']} | {_f(c['mean_half_width'])} | "
+                f"{_f(f['theory_rms'])} | {_f(f['rms_where_theory'])} |"
+            )
+        lo = cv["leave_one_run_out"]
+        lines += [
+            "",
+            f"Leave-one-run-out: RMS {_f(lo['rms'])} m/s, {lo['coverage']['inside']}/"
+            f"{lo['coverage']['events']} inside their intervals; the theory on the band events "
+            f"{_f(lo['theory_rms'])}, the twin there {_f(lo['rms_where_theory'])}.",
+        ]
+    return lines
 
 
 def figure(

@@ -114,11 +114,24 @@ PARAMETERS: dict[str, FitParameter] = {
 #: What ``calibrate`` fits unless told otherwise (the elastic axis only on request).
 DEFAULT_FIT = (STIFFNESS, BREAKAWAY, SLIDING, TE, LE)
 
-#: When the data determine only a combination, the parameter held at its default first: the
+#: When the data determine only a combination, the parameter held at its default first: a model
+#: form's additions (calibration.forms: held at their default, the paper's model), then the
 #: effectiveness factors (whose default is the paper's model; the trailing edge's first, so that
 #: the friction moments stay in the units of the trailing edge's moment, as the paper calibrates
 #: them at r = 0), then the elastic axis, the friction and last the stiffness.
-HOLD_ORDER = (TE, LE, ELASTIC_AXIS, SLIDING, BREAKAWAY, STIFFNESS)
+HOLD_ORDER = (
+    RAMP_RATE,
+    LOAD_FACTOR,
+    VISCOUS,
+    STRIBECK,
+    LIFT_SLOPE,
+    TE,
+    LE,
+    ELASTIC_AXIS,
+    SLIDING,
+    BREAKAWAY,
+    STIFFNESS,
+)
 
 
 def parse_fit(names: str) -> tuple[str, ...]:

@@ -178,3 +178,13 @@ def test_every_form_starts_inside_its_bounds_and_recovers_its_own_events(cfg, mo
 def test_a_form_ties_sliding_to_breakaway(start) -> None:
     s = FORMS["coulomb"].start({**start, SLIDING: 0.5 * start[SLIDING]})
     assert s[SLIDING] == s[BREAKAWAY]
+
+
+def test_every_form_cross_validates_on_the_papers_speeds(model, start) -> None:
+    """Every fold of every form fits and predicts without an error (least squares; the
+    posterior is the reproduction's): a form's additions that the data tie together are held,
+    not a crash. Each fold's score is a finite number."""
+    runs = read_speeds(PAPER_SPEEDS)
+    for f in FORMS.values():
+        for result in cv.cross_validate(model, runs, start, f):
+            assert math.isfinite(result.rms), (f.name, result.fold.name)

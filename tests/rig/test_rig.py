@@ -44,8 +44,12 @@ def test_commands_beyond_limits_are_rejected(rig) -> None:
     assert rig.state().eta_te == 0.1
 
 
-def test_start_stop_hysteresis_on_a_slow_ramp(rig) -> None:
-    """Breakaway at U_d = 10.3 m/s on the way up, the wing stops near 5.4 m/s on the way down."""
+def test_the_friction_calibration_round_trips_through_the_rig_on_a_slow_ramp(rig) -> None:
+    """A round trip of the friction calibration, not a prediction: the breakaway moment was
+    calibrated at U_d = 10.3 m/s and the sliding at 5.4 m/s (Eqs. 24-25), and the time-marched
+    rig (inertia, tunnel lag) breaks free and stops there on a slow ramp. The physics of the stop
+    below the start (which friction law, the tunnel's ramp) is judged by prediction:
+    tests/calibration/test_stick_model.py and the cross-validation of the forms."""
     rig.set_tunnel(TunnelModel(time_constant=0.0, max_rate=0.1, max_speed=40.0))
     rig.set_airspeed(14.0)
     start = stop = None
