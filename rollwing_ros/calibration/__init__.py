@@ -9,6 +9,7 @@ experimental speeds as a data file), fit (bounded least squares, confidence, sep
 forms (the candidate model forms: friction laws, the test procedure, the paper's 3-D
 coefficients), posterior (MCMC with an estimated model discrepancy, prediction intervals),
 crossval and prediction (fit on some runs, predict the others; leave-one-run-out and r = 0-only
-folds), output and prediction_figure (calibration.json/.yaml/.md, figures), coverage (are the
-posterior's intervals right? twin runs with known parameters).
+folds), output and prediction_figure (calibration.json/.yaml/.md, figures). Whether the posterior's
+intervals hold is measured on twin runs with known parameters by
+rollwing_ros.shadow_replay.coverage (it runs the twin, so it lives above calibration).
 """

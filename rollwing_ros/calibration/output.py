@@ -190,7 +190,10 @@ def summary(
             "autocorrelation_steps": _num(posterior.autocorrelation),
             "sigma_event_median": _num(float(np.median(posterior.sigma_event))),
             "sigma_rate_median": _num(float(np.median(posterior.sigma_rate))),
-            "drawn_from_prior": list(res.insensitive),
+            "rate_scale_median": _num(float(np.median(posterior.rate_scale)))
+            if posterior.rate_scale.size
+            else None,
+            "drawn_from_prior": list(posterior.from_prior),
         }
     return out
 

@@ -45,8 +45,14 @@ from rollwing_ros.calibration.stick_model import StickModel, roll_rate_along
 
 FloatArray = NDArray[np.floating[Any]]
 
-#: Log-uniform prior ranges of the discrepancy scales: events m/s, roll rates rad/s.
-DISCREPANCY_RANGE = {"event": (0.01, 10.0), "rate": (1e-4, 10.0)}
+#: Log-uniform prior ranges of the discrepancy scales (events m/s, roll rates rad/s) and of the
+#: factor on the roll rates' stated weights (``rate_scale``: measurements.py states them as an
+#: upper bound, 1 % or 0.02 rad/s, far above a steady window's scatter on the twin).
+#: Whether the factor on the stated roll-rate weights is estimated (docs/benchmarks/
+#: bench_coverage.txt: with it the intervals are 10-100 times narrower and cover 88 % of the
+#: truths, below the 90 % a 95 % interval must reach; with the stated weights, see there).
+ESTIMATE_RATE_SCALE = False
+DISCREPANCY_RANGE = {"event": (0.01, 10.0), "rate": (1e-4, 10.0), "rate_scale": (1e-3, 10.0)}
 
 
 @dataclass
@@ -65,6 +71,10 @@ class Posterior:
     walkers: int
     log_prob_max: float = math.nan
     notes: list[str] = field(default_factory=list)
+    #: Samples of the factor on the roll rates' stated weights (zeros: no rolling points).
+    rate_scale: FloatArray = field(default_factory=lambda: np.zeros(0))
+    #: Parameters the data do not determine (alone), drawn from their prior.
+    from_prior: list[str] = field(default_factory=list)
 
     def theta(self, i: int) -> dict[str, float]:
         out = dict(self.base)
@@ -119,7 +129,15 @@ class LogPosterior:
         self.objective = Objective(model, runs)
         self.n_events = sum(len(r.events) for r in runs)
         self.n_rates = sum(a[0].size for a in self.objective._rolling)
-        self.extra = [k for k, n in (("event", self.n_events), ("rate", self.n_rates)) if n]
+        self.extra = [
+            k
+            for k, n in (
+                ("event", self.n_events),
+                ("rate", self.n_rates),
+                ("rate_scale", self.n_rates if ESTIMATE_RATE_SCALE else 0),
+            )
+            if n
+        ]
 
     @property
     def ndim(self) -> int:
@@ -159,6 +177,8 @@ class LogPosterior:
         if SLIDING not in self.ties and theta[SLIDING] > theta[BREAKAWAY]:
             return -math.inf
         ev, ev_s, rt, rt_s = self.residuals(theta)
+        if rt.size and "rate_scale" in scales:
+            rt_s = rt_s * scales["rate_scale"]
         out = 0.0
         for r, s, k in ((ev, ev_s, "event"), (rt, rt_s, "rate")):
             if r.size:
@@ -173,16 +193,20 @@ def sample(
     fit: FitResult,
     form: ModelForm,
     steps: int = 400,
-    burn: int = 300,
+    burn: int | None = None,
     seed: int = 0,
 ) -> Posterior:
-    """MCMC about the least-squares solution ``fit`` of ``form`` on ``runs``."""
+    """MCMC about the least-squares solution ``fit`` of ``form`` on ``runs`` (``burn``: the
+    steps discarded, half of them unless given)."""
     import emcee
 
-    # what the data do not determine at all is drawn from its prior, not held
-    names = [*fit.fitted, *fit.insensitive]
+    burn = steps // 2 if burn is None else burn
+    # what the data do not determine at all, or only in a combination, is drawn from its prior
+    # where it has one (a control surface's factor), not held at a value the data do not give
+    from_prior = [n for n in fit.held if n in fit.insensitive or PARAMETERS[n].prior is not None]
+    names = [*fit.fitted, *from_prior]
     start = dict(fit.values)
-    lp = LogPosterior(model, runs, start, names, form, tuple(fit.insensitive))
+    lp = LogPosterior(model, runs, start, names, form, tuple(from_prior))
     ndim = lp.ndim
     walkers = max(2 * ndim + 4, 12)
     rng = np.random.default_rng(seed)
@@ -194,9 +218,13 @@ def sample(
             lo, hi = DISCREPANCY_RANGE[k]
             excess = float(np.mean(r**2) - np.mean(s**2))
             init_extra.append(math.log(min(max(math.sqrt(max(excess, lo * lo)), lo), hi)))
+    if "rate_scale" in lp.extra:
+        lo, hi = DISCREPANCY_RANGE["rate_scale"]
+        k0 = math.sqrt(float(np.mean((rt / rt_s) ** 2)))
+        init_extra.append(math.log(min(max(k0, lo), hi)))
     spread = np.maximum(np.abs(x0), 1e-3) * 0.01
     for i, nm in enumerate(names):
-        if nm in fit.insensitive:  # over the whole prior
+        if nm in from_prior or nm in fit.at_bound:  # over the whole prior
             centre_i = 0.5 * (lp.scaled.lo[i] + lp.scaled.hi[i])
             x0[i], spread[i] = centre_i, 0.25 * (lp.scaled.hi[i] - lp.scaled.lo[i])
     spread = np.concatenate([spread, np.full(len(init_extra), 0.1)])
@@ -228,6 +256,7 @@ def sample(
     scale = lp.scaled.scale
     samples = chain[:, :n] * scale
     extra = {k: np.exp(chain[:, n + i]) for i, k in enumerate(lp.extra)}
+    drawn = list(from_prior)
     zeros = np.zeros(chain.shape[0])
     return Posterior(
         names=names,
@@ -241,6 +270,8 @@ def sample(
         steps=steps,
         walkers=walkers,
         log_prob_max=float(np.max(sampler.get_log_prob(discard=burn, flat=True))),
+        rate_scale=extra.get("rate_scale", zeros),
+        from_prior=drawn,
     )
 
 

@@ -2,7 +2,7 @@
 coverage of the posterior's 95 % intervals over twin runs of known, random parameters. Prints
 figures; not a test.
 
-Each case (rollwing_ros.calibration.coverage): the twin records one sweep (up 4-30 m/s, down
+Each case (rollwing_ros.shadow_replay.coverage): the twin records one sweep (up 4-30 m/s, down
 29-3 m/s in 2 m/s steps; the ROM, the R30A at 200 Hz with its noise, a quick tunnel) under
 parameters drawn about the experimental rig's nominal values (stiffness x U(0.8, 1.2),
 breakaway x U(0.8, 1.3), sliding x U(0.6, 1.0), trailing-edge factor U(0.7, 1.0), leading-edge
@@ -38,7 +38,7 @@ from pathlib import Path  # noqa: E402
 
 from timing import figure  # noqa: E402
 
-from rollwing_ros.calibration import coverage  # noqa: E402
+from rollwing_ros.shadow_replay import coverage  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[2]
 TARGET = (0.90, 0.99)

@@ -1,4 +1,4 @@
-"""Calibration's uncertainty holds on a small coverage study (rollwing_ros.calibration.coverage):
+"""Calibration's uncertainty holds on a small coverage study (rollwing_ros.shadow_replay.coverage):
 six twin runs of random, known parameters (R30A noise on, r = +1 or -1), each calibrated from the
 nominal values, never the truth; the truths lie in the posterior's 95 % intervals, and every
 interval is bounded, so a fit that returned its start with narrow intervals, or that reported
@@ -11,7 +11,6 @@ import math
 
 import pytest
 
-from rollwing_ros.calibration import coverage as cv
 from rollwing_ros.calibration.forms import FORMS, PHYSICAL_EFFECTIVENESS
 from rollwing_ros.calibration.parameters import (
     BREAKAWAY,
@@ -21,6 +20,7 @@ from rollwing_ros.calibration.parameters import (
     STIFFNESS,
     TE,
 )
+from rollwing_ros.shadow_replay import coverage as cv
 
 RUNS, SEED = 6, 23
 #: Of the judged (case, parameter) pairs, at least this fraction inside its 95 % interval
