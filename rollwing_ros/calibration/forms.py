@@ -80,6 +80,10 @@ class ModelForm:
     bounds: dict[str, tuple[float, float]] = field(default_factory=dict)
     #: How the twin runs it (rig configuration / node parameters), for the report.
     option: str = "the default configuration"
+    #: Whether the twin's main job runs it as it is (its sweeps wait at each point until the wing
+    #: is steady): not the ramp forms, whose ramp is the test procedure's, fitted at rates above
+    #: the twin tunnel's limit (tunnel.max_rate, 1 m/s^2 in experimental_rig.yaml).
+    twin_runs: bool = True
 
     @property
     def n_parameters(self) -> int:
@@ -138,6 +142,7 @@ FORMS: dict[str, ModelForm] = {
             ties={SLIDING: BREAKAWAY},
             bounds=_PHYS,
             option="sliding = breakaway; the sweep ramps at tunnel.ramp_rate",
+            twin_runs=False,
         ),
         ModelForm(
             "ramp_sliding",
@@ -145,6 +150,7 @@ FORMS: dict[str, ModelForm] = {
             (*_BASE, RAMP_RATE),
             bounds=_PHYS,
             option="the sweep ramps at tunnel.ramp_rate",
+            twin_runs=False,
         ),
         ModelForm(
             "load",
@@ -160,6 +166,7 @@ FORMS: dict[str, ModelForm] = {
             ties={SLIDING: BREAKAWAY},
             bounds=_PHYS,
             option="sliding = breakaway, friction.load_factor; the sweep ramps at tunnel.ramp_rate",
+            twin_runs=False,
         ),
         ModelForm(
             "le_above_one",
@@ -175,6 +182,7 @@ FORMS: dict[str, ModelForm] = {
             ties={SLIDING: BREAKAWAY},
             bounds={TE: PHYSICAL_EFFECTIVENESS, LE: (0.05, MAX_EFFECTIVENESS)},
             option="sliding = breakaway, effectiveness.leading_edge > 1; the sweep's ramp rate",
+            twin_runs=False,
         ),
         ModelForm(
             "paper_3d",
@@ -204,6 +212,7 @@ FORMS: dict[str, ModelForm] = {
             ties={SLIDING: BREAKAWAY},
             fixed=_PAPER_3D,
             option="the paper's 3-D factors, sliding = breakaway; the sweep's ramp rate",
+            twin_runs=False,
         ),
         ModelForm(
             "paper_3d_load",
@@ -216,8 +225,9 @@ FORMS: dict[str, ModelForm] = {
 }
 
 #: The form calibrate uses on a speeds file unless told: the one cross-validation on the paper's
-#: experiment chooses (the best mean of the leave-one-run-out and r = 0-only RMS, the fewest
-#: parameters among those within 0.05 m/s of it: REPRODUCTION.md, python -m rollwing_ros.reproduce).
+#: experiment chooses among the forms the twin runs as it is (the best mean of the
+#: leave-one-run-out and r = 0-only RMS, the fewest parameters among those within 0.05 m/s of
+#: it: REPRODUCTION.md, python -m rollwing_ros.reproduce, which also names the best of all).
 DEFAULT_FORM = "paper_3d"
 #: The form calibrate uses when bags are given: the law the twin runs by default, within the
 #: twin's own ranges (a bag is the twin's, or a rig's recorded as the twin records), whose every

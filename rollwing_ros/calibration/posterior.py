@@ -285,7 +285,7 @@ def predict_events(
     model: StickModel,
     post: Posterior,
     runs: list[Run],
-    draws: int = 200,
+    draws: int = 1000,
     level: float = 0.95,
     seed: int = 1,
 ) -> list[list[dict[str, float | None]]]:

@@ -7,7 +7,7 @@ dashed) with its 95 % band shaded; the speeds the paper's experiment prints as m
 with horizontal error bars of +-1.96 sigma (start: right-pointing, stop: left-pointing, as in
 rollwing_ros.analysis.figure; rising blue, falling red); under each, the model's 95 % interval
 for that event as a thin bar ("not predicted" where the model has no such event); the twin's own
-start, stop and band speeds (from its bag) as grey dotted lines and strips along the top; the
+start, stop and band speeds (the stick model at the posterior medians) as grey dotted lines and strips along the top; the
 test conditions. A run the fit saw is titled "fitted", the others "held out (prediction)" on a
 tinted panel.
 
@@ -112,7 +112,7 @@ def _speed(v: Any) -> str:
 
 
 def twin_text(events: dict[str, Any] | None) -> str:
-    """The twin's own speeds (its bag), what the panel writes of them; '' if there are none."""
+    """The calibrated model's own speeds, what the panel writes of them; "" if there are none."""
     events = events or {}
     parts = []
     for key, what in (("start", "start"), ("stop", "stop")):
@@ -122,7 +122,7 @@ def twin_text(events: dict[str, Any] | None) -> str:
         band = events.get(key)
         if band and all(v is not None for v in band):
             parts.append(f"{what} {_speed(band[0])}-{_speed(band[1])}")
-    return "twin (its bag): " + ", ".join(parts) + " m/s" if parts else ""
+    return "calibrated model (median parameters): " + ", ".join(parts) + " m/s" if parts else ""
 
 
 def _draw_twin(ax: Any, events: dict[str, Any] | None) -> None:
@@ -189,8 +189,17 @@ def _legend(ax: Any) -> None:
     for kind, mark in KIND_MARKER.items():
         ax.plot([], [], mark, color="k", ms=5, label=f"measured {kind} (printed, ±1.96 σ)")
     ax.plot([], [], "-|", color="k", lw=0.8, label="model's 95 % interval of that event (| median)")
-    ax.plot([], [], ":", color="0.45", lw=0.9, label="twin (its bag): start, stop")
-    ax.fill_between([], [], [], color="0.5", lw=0, label="twin (its bag): bands (top strips)")
+    ax.plot(
+        [], [], ":", color="0.45", lw=0.9, label="calibrated model (median parameters): start, stop"
+    )
+    ax.fill_between(
+        [],
+        [],
+        [],
+        color="0.5",
+        lw=0,
+        label="calibrated model (median parameters): bands (top strips)",
+    )
     below(ax, -0.3, ncol=3)
 
 

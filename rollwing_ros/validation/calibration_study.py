@@ -95,9 +95,11 @@ def inertial_reading(model: StickModel, base: dict[str, float]) -> dict[str, flo
     }
 
 
-def choose(rows: list[dict[str, Any]]) -> dict[str, Any]:
+def choose(rows: list[dict[str, Any]], twin_runs: bool = True) -> dict[str, Any]:
     """The best form by cross-validation (the mean of the leave-one-run-out and the r = 0-only
-    RMS), the fewest parameters among those within 0.05 m/s of it."""
+    RMS), the fewest parameters among those within 0.05 m/s of it; among the forms the twin's
+    main job runs as it is (forms.ModelForm.twin_runs) unless ``twin_runs`` is False."""
+    rows = [r for r in rows if FORMS[r["form"]].twin_runs or not twin_runs]
     score = {r["form"]: 0.5 * (r["loo_rms"] + r["r0_rms"]) for r in rows}
     best = min(score.values())
     near = [r for r in rows if score[r["form"]] <= best + 0.05]
@@ -120,6 +122,7 @@ def run_study(
     rest = next(r for r in rows if r["reading"] == "rest")
     band = next(r for r in table if r["form"] == DEFAULT_FORM)
     chosen = choose(table)
+    best_of_all = choose(table, twin_runs=False)
     model, base = _setup()
     inertial = inertial_reading(model, base)
     runs = read_speeds(PAPER_SPEEDS)
@@ -140,6 +143,7 @@ def run_study(
         "default_form": DEFAULT_FORM,
         "steps": n_steps,
         "chosen_by_cross_validation": chosen["form"],
+        "best_of_all_forms": best_of_all["form"],
         "stop_19_1": {"band": band, "rest": rest},
         "inertial_reading": inertial,
         "default_prediction": summary["prediction"],
@@ -217,6 +221,14 @@ def markdown(res: dict[str, Any]) -> list[str]:
         "rate; their scores are in the table.",
         "",
     ]
+    if res["best_of_all_forms"] != res["chosen_by_cross_validation"]:
+        md += [
+            f"Of all forms, the same rule picks `{res['best_of_all_forms']}`: a ramp form, whose "
+            "ramp is the test procedure's (the twin's sweeps wait at each point, and its tunnel "
+            "is limited to 1 m/s^2), so the default is chosen among the forms the twin runs as "
+            "it is.",
+            "",
+        ]
     if res["chosen_by_cross_validation"] != res["default_form"]:
         md += [
             f"Note: calibrate's default form is `{res['default_form']}`, but this run's "

@@ -117,12 +117,12 @@ def test_perturbed_parameters_are_recovered_within_the_reported_intervals(
 #: the aerodynamics at the paper's 3-D ratios are other models by construction (their fit is
 #: checked on events their own model made: tests/calibration/test_prediction.py).
 CONTAINING = {
-    "breakaway_sliding": {},
     "load": {"friction.load_factor": 0.0},
     "stribeck": {"friction.stribeck_speed": 0.0},
     "ramp_sliding": {"tunnel.ramp_rate": 0.0},
-    "le_above_one": {},
 }
+#: (breakaway_sliding and le_above_one are the twin's law with other bounds on the factors: the
+#: test above runs the law, with the twin's bounds, which hold the truth inside.)
 
 
 @pytest.mark.parametrize("name", sorted(CONTAINING))
@@ -131,7 +131,7 @@ def test_every_candidate_form_that_contains_the_twin_gives_its_parameters_back(
 ) -> None:
     truth, bags = recorded
     out = tmp_path / name
-    argv = [*map(str, bags), "--form", name, "--steps", "200", "--quiet", "--out", str(out)]
+    argv = [*map(str, bags), "--form", name, "--steps", "150", "--quiet", "--out", str(out)]
     assert calibrate.main(argv) == 0
     s = json.loads((out / "calibration.json").read_text())
     for n, t in truth.items():

@@ -89,7 +89,10 @@ def test_one_panel_per_run_fitted_and_held_out_apart_and_none_handled(tmp_path: 
     assert "r-1_flexible: held out (prediction)" in texts
     assert "eta_te = 5.0 deg, r = 0, flexible spring" in texts
     assert "eta_te = 5.0 deg, r = -1, flexible spring" in texts
-    assert "twin (its bag): start 9.6, stop 5.0, band rising 25.4-27.0 m/s" in texts
+    assert (
+        "calibrated model (median parameters): start 9.6, stop 5.0, band rising 25.4-27.0 m/s"
+        in texts
+    )
     assert "measured start (printed, ±1.96 σ)" in texts
     assert "not predicted (stop)" in texts  # r = -1's falling stop at 19.1 m/s
     assert "roll rate p (rad/s," in texts  # (what the axis is: p, not p l / U)
