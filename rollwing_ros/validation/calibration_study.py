@@ -291,4 +291,30 @@ def interpretation(res: dict[str, Any]) -> list[str]:
         f"{_f(chosen['r0_rms_where_theory'])} (r = 0 only) against the theory's "
         f"{_f(theory['theory_loo_rms'])} and {_f(theory['theory_r0_rms'])}.",
     ]
+    held = [p for p in res["default_prediction"] if p["held_out"] and p["predicted"] is not None]
+    worst = sorted(held, key=lambda p: -abs(p["predicted"] - p["measured"]))[:3]
+    starts = {p["run"]: p for p in held if p["event"] == "rising start"}
+    if worst:
+        out += [
+            "",
+            "Why not closer. The largest misses of the default form calibrated on r = 0 are "
+            + "; ".join(
+                f"{p['run'].split('_')[0]} {p['event']} {p['predicted']:.2f} against "
+                f"{p['measured']:.1f} m/s"
+                for p in worst
+            )
+            + "."
+            + (
+                " The measured start moves "
+                f"{abs(starts['r-1_flexible']['measured'] - starts['r1_flexible']['measured']):.1f}"
+                " m/s from r = +1 to r = -1, the model's "
+                f"{abs(starts['r-1_flexible']['predicted'] - starts['r1_flexible']['predicted']):.1f}"
+                " m/s: at rest the leading edge moves the rolling moment far more in the tunnel "
+                "than in any form here (none of the friction laws, the ramp or the paper's "
+                "coefficients changes that), and with r = 0 alone nothing tells the fit by how "
+                "much, so the r = 0-only intervals cannot hold those speeds."
+                if {"r1_flexible", "r-1_flexible"} <= set(starts)
+                else ""
+            ),
+        ]
     return out
