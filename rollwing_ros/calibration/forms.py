@@ -36,7 +36,9 @@ The forms and their sources:
   C_L,eta_te 0.73, C_L,eta_le 0.021) in place of ours: our lattice's coefficients of the same
   wing (1.464, 0.524, 0.01246, REPRODUCTION.md) scaled to the paper's, as factors on the
   incidence's (``lattice.lift_slope_factor``: twist and roll rate), the trailing edge's and the
-  leading edge's downwash, held; the stiffness and friction fitted.
+  leading edge's downwash, held; the stiffness and friction fitted. ``between_3d``: the three
+  factors fitted between ours (1) and the paper's, the two vortex-lattice answers for one wing
+  (also their prior where the data do not determine them: the leading edge on r = 0).
 """
 
 from __future__ import annotations
@@ -78,6 +80,9 @@ class ModelForm:
     ties: dict[str, str] = field(default_factory=dict)
     fixed: dict[str, float] = field(default_factory=dict)
     bounds: dict[str, tuple[float, float]] = field(default_factory=dict)
+    #: Where the data do not determine a parameter, the range the posterior draws it from, in
+    #: place of parameters.FitParameter.prior.
+    priors: dict[str, tuple[float, float]] = field(default_factory=dict)
     #: How the twin runs it (rig configuration / node parameters), for the report.
     option: str = "the default configuration"
     #: Whether the twin's main job runs it as it is (its sweeps wait at each point until the wing
@@ -111,6 +116,8 @@ _PAPER_3D = {
     TE: _W3["CL_eta_te"] / OURS_3D["CL_eta_te"],
     LE: _W3["CL_eta_le"] / OURS_3D["CL_eta_le"],
 }
+#: Between the two answers of a vortex lattice for the same wing, ours and the paper's.
+_BETWEEN = {n: (1.0, v) for n, v in _PAPER_3D.items()}
 
 FORMS: dict[str, ModelForm] = {
     f.name: f
@@ -197,6 +204,15 @@ FORMS: dict[str, ModelForm] = {
             (*_BASE, STRIBECK),
             bounds=_PHYS,
             option="friction.stribeck_speed",
+        ),
+        ModelForm(
+            "between_3d",
+            "the incidence's and both surfaces' factors between our lattice's (1) and the "
+            "paper's printed 3-D coefficients, fitted; breakaway above sliding",
+            (*_BASE, LIFT_SLOPE),
+            bounds=_BETWEEN,
+            priors=_BETWEEN,
+            option="lattice.lift_slope_factor and the effectiveness factors as fitted",
         ),
         ModelForm(
             "paper_3d_stribeck",

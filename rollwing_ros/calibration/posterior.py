@@ -122,8 +122,9 @@ class LogPosterior:
         self.model, self.runs, self.start, self.names = model, runs, start, names
         limits = dict(form.bounds)
         for n in prior_only:
-            if PARAMETERS[n].prior is not None:
-                limits[n] = PARAMETERS[n].prior  # type: ignore[assignment]
+            prior = form.priors.get(n, PARAMETERS[n].prior)
+            if prior is not None:
+                limits[n] = prior
         self.scaled = _Scaled(start, names, form.ties, limits)
         self.ties = form.ties
         self.objective = Objective(model, runs)
@@ -203,7 +204,11 @@ def sample(
     burn = steps // 2 if burn is None else burn
     # what the data do not determine at all, or only in a combination, is drawn from its prior
     # where it has one (a control surface's factor), not held at a value the data do not give
-    from_prior = [n for n in fit.held if n in fit.insensitive or PARAMETERS[n].prior is not None]
+    from_prior = [
+        n
+        for n in fit.held
+        if n in fit.insensitive or form.priors.get(n, PARAMETERS[n].prior) is not None
+    ]
     names = [*fit.fitted, *from_prior]
     start = dict(fit.values)
     lp = LogPosterior(model, runs, start, names, form, tuple(from_prior))
