@@ -96,6 +96,7 @@ def test_every_sim_parameter_with_a_unit_in_the_yaml_has_one() -> None:
         "lattice.kn",
         "lattice.n_wake",
         "lattice.relaxation",
+        "lattice.lift_slope_factor",
         "aero_model",
         "rom_modes",
     }
