@@ -31,8 +31,29 @@ class _Signalled(KeyboardInterrupt):
     """SIGINT or SIGTERM arrived (raised by :func:`_on_signal` in the main thread)."""
 
 
+#: The signals that arrived, in order: raising from the handler does not always reach the main
+#: code. Inside a C callback (a ctypes callback: numba's object cache notifying llvmlite while a
+#: kernel compiles, which a node's build can do) the exception is swallowed and printed as
+#: "Exception ignored ...", and the build went on as if no signal had come. run_node checks this
+#: list after the build and in its loop, and _quiet_unraisable keeps the swallowed one quiet.
+PENDING: list[str] = []
+
+
 def _on_signal(signum: int, _frame: FrameType | None) -> None:
-    raise _Signalled(signal.Signals(signum).name)
+    PENDING.append(signal.Signals(signum).name)
+    raise _Signalled(PENDING[-1])
+
+
+def _quiet_unraisable(hook: Callable[..., None]) -> Callable[..., None]:
+    """sys.unraisablehook that says nothing of a _Signalled swallowed in a C callback (it is
+    in PENDING, and run_node stops on it) and passes everything else to ``hook``."""
+
+    def quiet(unraisable: object) -> None:
+        if isinstance(getattr(unraisable, "exc_value", None), _Signalled):
+            return
+        hook(unraisable)
+
+    return quiet
 
 
 def _handle_signals(handler: Callable[[int, FrameType | None], None] | int) -> None:
@@ -75,6 +96,7 @@ def run_node(
     # second shutdown raised "RCLError: rcl_shutdown already called". Here the main thread is the
     # only one that shuts the context down.
     _handle_signals(_on_signal)
+    sys.unraisablehook = _quiet_unraisable(sys.unraisablehook)
     failed = node_cli.init_ros(name, args, signal_handler_options=SignalHandlerOptions.NO)
     if failed is not None:
         return failed
@@ -86,7 +108,10 @@ def run_node(
         rclpy.try_shutdown()
         return 2
     except KeyboardInterrupt:
-        # stopped while it was still starting (a supervisor that gives up, Ctrl-C): no traceback
+        PENDING.append("interrupt")
+    if PENDING:
+        # stopped while it was still starting (a supervisor that gives up, Ctrl-C), whether the
+        # interrupt reached make() or was swallowed in a C callback on the way: no traceback
         print(f"{name}: interrupted while starting", file=sys.stderr)
         rclpy.try_shutdown()
         return 130
@@ -98,7 +123,7 @@ def run_node(
     code = 0
     try:
         if loop is None:
-            while True:
+            while not PENDING:
                 executor.spin_once(timeout_sec=SIGNAL_POLL)
         else:
             loop(node, executor)

@@ -27,3 +27,35 @@ def test_an_interrupt_while_the_node_builds_is_one_line_and_exit_130() -> None:
     assert out.returncode == 130, out.stderr
     assert "rollwing_test: interrupted while starting" in out.stderr
     assert "Traceback" not in out.stderr, out.stderr
+
+
+#: SIGINT delivered while Python code runs inside a C callback (ctypes, as numba's object cache
+#: calls back into llvmlite while a kernel compiles during a node's build): the handler's
+#: exception cannot leave the callback, Python swallows it ("Exception ignored on calling ctypes
+#: callback function" with a traceback), and the build returns as if nothing had happened.
+SWALLOWED_INTERRUPT = """
+import ctypes, os, signal, sys, time
+from rollwing_ros.ros.plumbing.runner import run_node
+
+def make():
+    def inside():
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.2)  # the handler runs here, inside the callback
+    ctypes.CFUNCTYPE(None)(inside)()
+    from rclpy.node import Node
+    return Node("rollwing_test")
+
+sys.exit(run_node(make, "rollwing_test", ["rollwing_test"]))
+"""
+
+
+def test_an_interrupt_swallowed_in_a_c_callback_still_stops_the_node_in_one_line() -> None:
+    """The CI failure of test_sim_node's interrupted build (the traceback came from such a
+    callback): the node stops, exit 130, one line, no traceback; before the fix it printed the
+    traceback and ran on until killed."""
+    out = subprocess.run(
+        [sys.executable, "-c", SWALLOWED_INTERRUPT], capture_output=True, text=True, timeout=60
+    )
+    assert out.returncode == 130, out.stderr
+    assert "rollwing_test: interrupted while starting" in out.stderr
+    assert "Traceback" not in out.stderr and "Exception ignored" not in out.stderr, out.stderr
