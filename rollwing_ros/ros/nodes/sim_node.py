@@ -5,7 +5,7 @@ Subscribes  /tunnel/command   rollwing_msgs/TunnelCommand   (reliable, a queue o
 Publishes   /r30a             rollwing_msgs/R30AChannel     (sensor data QoS, at the R30A rate)
             /r30a/block       rollwing_msgs/R30ABlock       (the same samples a chunk at a time,
                                                              instead of /r30a: r30a_stream)
-            /tunnel/state     rollwing_msgs/TunnelState     (sensor data QoS, state_rate)
+            /tunnel/state     rollwing_msgs/TunnelState     (sensor QoS as /r30a, state_rate)
             /wing/state       rollwing_msgs/WingState       (sensor data QoS, state_rate; the truth)
             /diagnostics      diagnostic_msgs/DiagnosticArray
             /clock            rosgraph_msgs/Clock           (when own_clock is true)
@@ -178,7 +178,7 @@ class SimNode(Node):
             float(node_values["flow_timeout"]),
             self.get_logger().error,
         )
-        self.pub_tunnel = self.create_publisher(TunnelState, "tunnel/state", qos.SENSOR)
+        self.pub_tunnel = self.create_publisher(TunnelState, "tunnel/state", sensor_qos)
         self.pub_wing = self.create_publisher(WingState, "wing/state", sensor_qos)
         self.pub_diag = self.create_publisher(DiagnosticArray, "diagnostics", 10)
         self.pub_clock = self.create_publisher(Clock, "clock", 10) if self.own_clock else None

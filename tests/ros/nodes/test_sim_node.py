@@ -410,6 +410,7 @@ def test_reliable_streams_are_paced_to_max_reliable_rate(tmp_path: Path) -> None
     import signal
 
     from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.qos import ReliabilityPolicy
 
     R30AChannel, *_ = msgs()
     from rollwing_ros.ros.plumbing.qos import SENSOR_RELIABLE
@@ -437,6 +438,12 @@ def test_reliable_streams_are_paced_to_max_reliable_rate(tmp_path: Path) -> None
             got = g.collect(R30AChannel, "/r30a", SENSOR_RELIABLE)
             g.node.create_subscription(DiagnosticArray, "/diagnostics", count, 10)
             assert g.spin_until(lambda: len(got) > 0 and counts, 20.0), sim.log()
+            # reliable_sensors makes every sensor stream reliable, /tunnel/state included
+            for topic in ("/r30a", "/r30a/block", "/tunnel/state", "/wing/state"):
+                offered = g.node.get_publishers_info_by_topic(topic)
+                assert offered and all(
+                    p.qos_profile.reliability == ReliabilityPolicy.RELIABLE for p in offered
+                ), topic
             g.spin_for(2.0)
             assert sim.proc is not None
             sim.proc.send_signal(signal.SIGSTOP)
