@@ -14,10 +14,15 @@ and without). Writes comparison.png (and .svg), comparison.md and comparison.jso
 (default: the first bag's directory); with several bags a progress line counts them and estimates
 the time left. A truncated or corrupted bag is reported, and every intact chunk is used.
 
+Every bag path is checked before anything is read or written: a path that is no bag (missing, a
+directory without a .mcap file, a file that cannot be opened or holds no MCAP magic at either
+end) is one line naming it, and exit 2, with no output written anywhere.
+
 A sweep that is not whole (no sweep result, a failed sweep, fewer steady points than its profile
 has) is said to be incomplete in the output, the table ("incomplete" lines) and the JSON
 ("complete": false, "incomplete": [reasons]). Exit codes: 0 every bag complete; 1 a bag
-incomplete (unless --accept-partial) or with no steady points at all. The work is done by
+incomplete (unless --accept-partial) or with no steady points at all; 2 a bag path that is no
+bag, or an output directory that cannot be written. The work is done by
 rollwing_ros.analysis.
 """
 
@@ -30,6 +35,8 @@ from pathlib import Path
 from typing import Any
 
 from rollwing_ros.analysis.report import analyse, write
+from rollwing_ros.bag.reader import BagError, mcap_files
+from rollwing_ros.bag.salvage import MAGIC
 from rollwing_ros.calibration.speeds import PAPER_SPEEDS
 from rollwing_ros.config.yamlfile import read_mapping
 from rollwing_ros.sweep.progress import Progress
@@ -41,6 +48,38 @@ def printed() -> dict[str, dict[str, Any]]:
     experimental speeds are taken to have (the speeds file's ``uncertainty``)."""
     sigma = float(read_mapping(PAPER_SPEEDS, ValueError)["uncertainty"])
     return {r: {**speeds, "reading_error": sigma} for r, speeds in paper.EXPERIMENT.items()}
+
+
+def not_a_bag(path: str) -> str | None:
+    """Why ``path`` is no bag compare can read, in words naming it (None: it is one).
+
+    A bag is a rosbag2 directory with at least one .mcap file, or one .mcap file; each of its
+    files must open, and at least one must carry the MCAP magic at its start or its end. That is
+    all: a file cut off or damaged inside is still a bag (the salvaging reader keeps every intact
+    chunk and reports the rest), but a missing path, an empty directory or a file that is not
+    MCAP at all is a mistake on the command line, said before anything is written.
+    """
+    try:
+        files = mcap_files(path)
+    except BagError as err:
+        return str(err)
+    marked = False
+    for f in files:
+        try:
+            with f.open("rb") as fh:
+                head = fh.read(len(MAGIC))
+                size = fh.seek(0, 2)
+                tail = b""
+                if size >= 2 * len(MAGIC):
+                    fh.seek(size - len(MAGIC))
+                    tail = fh.read(len(MAGIC))
+        except OSError as err:
+            return f"{f}: cannot read: {err.strerror or err}"
+        marked = marked or MAGIC in (head, tail)
+    if not marked:
+        what = "an empty file" if all(f.stat().st_size == 0 for f in files) else "no MCAP magic"
+        return f"{path}: not an MCAP bag ({what})"
+    return None
 
 
 def analyse_all(bags: list[str], window: float, quiet: bool) -> list[dict[str, Any]]:
@@ -74,11 +113,19 @@ def main(argv: list[str] | None = None) -> int:
         help="exit 0 for an incomplete sweep too (it is still marked incomplete)",
     )
     args = ap.parse_args(argv)
+    bad = [why for why in map(not_a_bag, args.bags) if why is not None]
+    if bad:
+        print(f"compare: {'; '.join(bad)}", file=sys.stderr)
+        return 2
     results = analyse_all(args.bags, args.window, args.quiet)
     out = args.out or (
         Path(args.bags[0]) if Path(args.bags[0]).is_dir() else Path(args.bags[0]).parent
     )
-    write(results, out)
+    try:
+        write(results, out)
+    except OSError as err:
+        print(f"compare: cannot write to {out}: {err.strerror or err}", file=sys.stderr)
+        return 2
     for res in results:
         for prob in res["problems"]:
             print(f"compare: {prob}", file=sys.stderr)

@@ -66,17 +66,18 @@ def test_compare_exits_1_on_an_incomplete_sweep_unless_partial_is_accepted(
     assert compare.main([str(BAGS[0]), "--out", str(tmp_path / "c")]) == 0
 
 
-@pytest.mark.parametrize("content", [b"", b"\x89MCAP0\r\n", b"garbage" * 100])
-def test_empty_and_foreign_bags_say_so_through_compare(
-    tmp_path: Path, capsys, content: bytes
-) -> None:
+def test_a_bag_of_no_messages_says_so_through_compare(tmp_path: Path, capsys) -> None:
+    """An MCAP file with nothing after its magic (a recorder killed at once) is a bag with no
+    steady points: reported, written, exit 1. (A file that is no MCAP at all, or empty, is a
+    command-line mistake: tests/test_compare_errors.py.)"""
     from rollwing_ros import compare
 
     f = tmp_path / "x.mcap"
-    f.write_bytes(content)
+    f.write_bytes(b"\x89MCAP0\r\n")
     assert compare.main([str(f), "--out", str(tmp_path / "out")]) == 1
     err = capsys.readouterr().err
     assert "compare:" in err and "Traceback" not in err
+    assert (tmp_path / "out" / "comparison.md").exists()
 
 
 def test_missing_bag_is_a_clear_error(tmp_path: Path) -> None:
