@@ -19,7 +19,10 @@ Schema (units stated on every dimensional value)::
 
 Values are typed: a flag must be YAML's ``true`` or ``false`` (``"false"`` in quotes is a string,
 refused), a number a finite number (``.nan`` and ``.inf`` are refused), ``repeats`` a whole number
-of at least 1, and an unknown key is refused; each error names the file and the key.
+of at least 1, and an unknown key is refused (with the nearest known one); ``up`` and ``down`` are
+required, and a ramp's ``start``, ``stop`` and ``step`` too. Each error is a :class:`ProfileError`
+(a ValueError) that names the file, the key (``up.step``) and what the key must be, so that every
+command that loads a profile says it in one line and exits 2.
 
 A profile is bounded as it loads: each branch, and the whole run ((up + down) x repeats), has at
 most :data:`MAX_POINTS` points, counted from start/stop/step before any list is built, so a typo such
@@ -30,6 +33,7 @@ check.
 
 from __future__ import annotations
 
+import difflib
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -77,6 +81,44 @@ KEYS = frozenset(
 
 class ProfileError(ValueError):
     """A ramp profile that cannot be run; the message names the file and the problem."""
+
+
+#: The keys of a ramp given as {start, stop, step}, in that order.
+RAMP_KEYS = ("start", "stop", "step")
+
+#: What a speed and an angle may be written as: (units, the first one a bare number's; the words
+#: an error says of it).
+SPEED = (("m/s",), "a speed: a number in m/s or {value: X, unit: m/s}")
+ANGLE = (("rad", "deg"), "an angle: a number in rad or {value: X, unit: deg or rad}")
+
+
+def _hint(unknown: set[Any], known: Any) -> str:
+    """A hint such as "; did you mean 'up'?" for an unknown key close to a known one, else ""."""
+    for key in sorted(map(str, unknown)):
+        near = difflib.get_close_matches(key, list(known), n=1)
+        if near:
+            return f"; did you mean {near[0]!r} for {key!r}?"
+    return ""
+
+
+def quantity(
+    raw: dict[str, Any],
+    key: str,
+    kind: tuple[tuple[str, ...], str],
+    default: Any = None,
+    where: str = "",
+) -> float:
+    """``raw[key]`` (``default`` if absent and not None) in SI: a bare number in the first unit of
+    ``kind`` or ``{value, unit}``; missing or of another form it is a ProfileError naming
+    ``where`` + ``key`` and what it must be (``kind``'s words)."""
+    units, words = kind
+    if key not in raw and default is None:
+        raise ProfileError(f"{where}{key} is missing; expected {words}")
+    value = raw.get(key, default)
+    try:
+        return to_si(value, units)
+    except ValueError as err:
+        raise ProfileError(f"{where}{key}: {err}; expected {words}") from err
 
 
 @dataclass(frozen=True)
@@ -146,12 +188,18 @@ def _speeds(d: Any, what: str) -> tuple[float, ...]:
             number({f"{what}[{i}]": v}, f"{what}[{i}]", 0.0, ProfileError) for i, v in enumerate(d)
         ]
     elif isinstance(d, dict):
-        start, stop, step = (to_si(d[k], ("m/s",)) for k in ("start", "stop", "step"))
+        unknown = set(d) - set(RAMP_KEYS)
+        if unknown:
+            raise ProfileError(
+                f"{what}: unknown keys {sorted(map(str, unknown))} (a ramp has "
+                f"{', '.join(RAMP_KEYS)}){_hint(unknown, RAMP_KEYS)}"
+            )
+        start, stop, step = (quantity(d, k, SPEED, where=f"{what}.") for k in RAMP_KEYS)
         n = _ramp_count(start, stop, step, what)
         sign = 1.0 if stop >= start else -1.0
         vals = [start + sign * step * i for i in range(n)]
     else:
-        raise ProfileError(f"{what} must be a list of speeds or {{start, stop, step}}")
+        raise ProfileError(f"{what} must be a list of speeds or {{start, stop, step}} (got {d!r})")
     if not vals:
         raise ProfileError(f"{what} has no speeds")
     for v in vals:
@@ -205,11 +253,18 @@ def load_profile(path: str | Path) -> RampProfile:
     try:
         unknown = set(raw) - KEYS
         if unknown:
-            raise ProfileError(f"unknown keys {sorted(unknown)} (a profile has {sorted(KEYS)})")
+            raise ProfileError(
+                f"unknown keys {sorted(map(str, unknown))} (a profile has {sorted(KEYS)})"
+                f"{_hint(unknown, KEYS)}"
+            )
         s = mapping(raw, "settle", ProfileError)
         unknown = set(s) - set(SettleRule.__dataclass_fields__)
         if unknown:
-            raise ProfileError(f"settle: unknown keys {sorted(unknown)}")
+            known = list(SettleRule.__dataclass_fields__)
+            raise ProfileError(
+                f"settle: unknown keys {sorted(map(str, unknown))} (settle has "
+                f"{', '.join(known)}){_hint(unknown, known)}"
+            )
         settle = SettleRule(
             **{k: number(s, k, 0.0, ProfileError, positive=True, where="settle.") for k in s}
         )
@@ -223,7 +278,7 @@ def load_profile(path: str | Path) -> RampProfile:
                 )
         prof = RampProfile(
             name=name,
-            eta_te=to_si(raw.get("eta_te", {"value": 5.0, "unit": "deg"}), ("rad", "deg")),
+            eta_te=quantity(raw, "eta_te", ANGLE, {"value": 5.0, "unit": "deg"}),
             gearing_ratio=number(
                 raw, "gearing_ratio", 0.0, ProfileError, -MAX_GEARING_RATIO, MAX_GEARING_RATIO
             ),
@@ -243,6 +298,9 @@ def load_profile(path: str | Path) -> RampProfile:
         _check_total(prof)
     except ProfileError as err:
         raise ProfileError(f"{p}: {err}") from err
-    if not (math.isfinite(prof.eta_te) and abs(prof.eta_te) <= math.radians(45.0)):
-        raise ProfileError(f"{p}: eta_te must lie within +-45 deg")
+    if not abs(prof.eta_te) <= math.radians(45.0):
+        raise ProfileError(
+            f"{p}: eta_te = {math.degrees(prof.eta_te):g} deg must lie within +-45 deg "
+            "(a bare number is in rad)"
+        )
     return prof

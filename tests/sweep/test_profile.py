@@ -157,3 +157,67 @@ def test_a_users_own_file_by_its_path(tmp_path: Path, monkeypatch: pytest.Monkey
     assert load_profile("ramp.yaml").up == (5.0, 6.0)  # relative to the working directory
     with pytest.raises(ProfileError, match="cannot read"):
         load_profile("missing.yaml")
+
+
+#: A shipped profile's text with one required field left out or mistyped (issue 24, item 4b),
+#: with the field and the expectation its error must name. Before, a ramp without ``step`` was
+#: "KeyError: 'step'" and a mistyped angle "ValueError: '5 deg' is not a number", no field named.
+SHIPPED = (PROFILE_DIR / "r0_flexible.yaml").read_text()
+UP = "up: {start: {value: 4.0, unit: m/s}, stop: {value: 32.0, unit: m/s}, step: {value: 0.5, unit: m/s}}"
+ETA = "eta_te: {value: 5.0, unit: deg}"
+BROKEN = {
+    "no up": ((UP, ""), "up is missing", "a list of speeds or {start, stop, step}"),
+    "up misspelt": ((UP, UP.replace("up:", "upp:")), "unknown keys ['upp']", "did you mean 'up'"),
+    "no up.step": (
+        (UP, "up: {start: 4.0, stop: 32.0}"),
+        "up.step is missing",
+        "expected a speed: a number in m/s or {value: X, unit: m/s}",
+    ),
+    "up.step not a number": (
+        (UP, "up: {start: 4.0, stop: 32.0, step: half}"),
+        "up.step: 'half' is not a number",
+        "expected a speed",
+    ),
+    "up.step in another unit": (
+        (UP, "up: {start: 4.0, stop: 32.0, step: {value: 1, unit: km/h}}"),
+        "up.step: unit 'km/h' is not one of m/s",
+        "expected a speed",
+    ),
+    "up.stop misspelt": (
+        (UP, "up: {start: 4.0, sotp: 32.0, step: 0.5}"),
+        "up: unknown keys ['sotp'] (a ramp has start, stop, step)",
+        "did you mean 'stop'",
+    ),
+    "up a string": ((UP, "up: 4..32"), "up must be a list of speeds", "(got '4..32')"),
+    "eta_te a string": (
+        (ETA, "eta_te: 5 deg"),
+        "eta_te: '5 deg' is not a number",
+        "expected an angle: a number in rad or {value: X, unit: deg or rad}",
+    ),
+    "eta_te without a value": (
+        (ETA, "eta_te: {unit: deg}"),
+        "eta_te: a quantity needs exactly 'value' and 'unit'",
+        "expected an angle",
+    ),
+    "settle key misspelt": (
+        ("window: 1.0", "windwo: 1.0"),
+        "settle: unknown keys ['windwo']",
+        "did you mean 'window'",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", BROKEN)
+def test_a_missing_or_mistyped_field_names_file_field_and_expectation(
+    tmp_path: Path, case: str
+) -> None:
+    (old, new), field, expected = BROKEN[case]
+    assert old in SHIPPED
+    p = tmp_path / "broken.yaml"
+    p.write_text(SHIPPED.replace(old, new))
+    with pytest.raises(ProfileError) as err:
+        load_profile(p)
+    text = str(err.value)
+    assert isinstance(err.value, ValueError)  # (the commands map ValueError to exit 2)
+    assert text.startswith(f"{p}: ") and field in text and expected in text, text
+    assert "\n" not in text and "Error:" not in text  # (no "KeyError: 'step'")
