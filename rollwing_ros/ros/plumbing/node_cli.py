@@ -3,8 +3,8 @@
 the node declares from (rollwing_ros.ros.plumbing.node_params) and return before rclpy is initialised.
 After them, :func:`init_ros` initialises rclpy for every node and tool that takes ``--ros-args``
 (sim, sweep, gearing, recorder, replay): a malformed ``--ros-args`` (``-p NAME`` without
-``:=VALUE``, a missing or broken ``--params-file``) is one line naming what rcl could not parse,
-and exit 2, not rcl's traceback.
+``:=VALUE``, a broken ``--params-file``) is one line naming what rcl could not parse, and exit 2,
+not rcl's traceback; a ``--params-file`` that cannot be opened is said so before rclpy starts.
 
 The params file is the canonical form that ``ros2 param dump`` writes, dotted names nested::
 
@@ -125,8 +125,13 @@ def init_ros(name: str, args: Sequence[str], **kwargs: Any) -> int | None:
     or a file that is not YAML fail; its message already names the rule or the file. rcl also
     logs "Failed to parse global arguments" to the standard error itself, a second line: what it
     writes there during the call is held back, dropped on failure and passed on otherwise.
+    A params file that cannot be opened is said before rclpy is touched, with the system's
+    reason (:func:`unreadable_params_file`; rcl only says "Error opening YAML file").
     """
-    reason = None
+    reason = unreadable_params_file(args)
+    if reason is not None:
+        print(f"{name}: bad --ros-args: {reason}", file=sys.stderr, flush=True)
+        return 2
     with _HeldStderr() as held:
         try:
             rclpy_init(args=list(args), **kwargs)
@@ -137,6 +142,32 @@ def init_ros(name: str, args: Sequence[str], **kwargs: Any) -> int | None:
         return None
     print(f"{name}: bad --ros-args: {reason}", file=sys.stderr, flush=True)
     return 2
+
+
+def params_files(args: Sequence[str]) -> list[str]:
+    """The paths given to ``--params-file`` inside the ``--ros-args`` sections of ``args`` (each
+    section runs to ``--`` or the end; a flag without a path is rcl's to refuse)."""
+    out, inside = [], False
+    for i, a in enumerate(args):
+        if a == "--ros-args":
+            inside = True
+        elif a == "--":
+            inside = False
+        elif inside and a == "--params-file" and i + 1 < len(args) and args[i + 1][:1] != "-":
+            out.append(args[i + 1])
+    return out
+
+
+def unreadable_params_file(args: Sequence[str]) -> str | None:
+    """``--params-file FILE: cannot read: <why>`` for the first params file of ``args`` that
+    cannot be opened (missing, a directory, no permission), else None."""
+    for path in params_files(args):
+        try:
+            with open(path, "rb"):
+                pass
+        except OSError as err:
+            return f"--params-file {path}: cannot read: {err.strerror or err}"
+    return None
 
 
 class _HeldStderr:

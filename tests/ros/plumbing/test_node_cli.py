@@ -305,3 +305,38 @@ def test_rcl_reason_is_one_line_without_source_locations() -> None:
         "Couldn't parse params file: '--params-file /x.yaml'. Error: Sequences can only be "
         "values and not keys in params. Error at line 1"
     )
+
+
+def test_params_files_are_those_inside_ros_args() -> None:
+    args = ["--params-file", "mine", "--ros-args", "--params-file", "a.yaml", "-p", "x:=1"]
+    assert node_cli.params_files([*args, "--", "--params-file", "b", "--ros-args"]) == ["a.yaml"]
+    assert node_cli.params_files(["--ros-args", "--params-file"]) == []  # (rcl's to refuse)
+    assert node_cli.params_files(["--ros-args", "--params-file", "-p"]) == []
+
+
+#: Wall s the twin may take to refuse a missing params file: it comes before rclpy.init, after
+#: the node's imports (about 2 s on the idle machine); a loaded machine gets a margin.
+MISSING_FILE_TIMEOUT = 20.0
+
+
+def test_a_missing_params_file_is_one_line_before_ros_starts(tmp_path: Path) -> None:
+    """``rollwing-sim --ros-args --params-file /nonexistent.yaml`` as a user types it (issue 24,
+    item 4c): exit 2 in seconds, one stderr line naming the file and the system's reason (rcl
+    alone says only "Error opening YAML file"), no traceback. A directory is refused alike."""
+    (tmp_path / "dir.yaml").mkdir()
+    for path, why in (
+        ("/nonexistent.yaml", "No such file or directory"),
+        (str(tmp_path / "dir.yaml"), "Is a directory"),
+    ):
+        proc = subprocess.run(
+            [sys.executable, "-m", "rollwing_ros.sim_node", "--ros-args", "--params-file", path],
+            env=ros_env(fresh_domain_id()),
+            capture_output=True,
+            text=True,
+            timeout=MISSING_FILE_TIMEOUT,
+        )
+        assert proc.returncode == 2, proc.stderr
+        assert proc.stderr == (
+            f"rollwing_sim: bad --ros-args: --params-file {path}: cannot read: {why}\n"
+        )
+        assert proc.stdout == ""
