@@ -1,12 +1,15 @@
 """Serve the live ROS 2 graph to Foxglove: ``python -m rollwing_ros.bridge [--port 8765]
-[--host 127.0.0.1] [--topics /a /b ...] [--queue N] [--ros-args ...]``.
+[--host 127.0.0.1] [--topics /a /b ...] [--queue N] [--allow-control] [--ros-args ...]``.
 
 Then, in Foxglove: Open connection -> Foxglove WebSocket -> ws://HOST:PORT, and import the layout
 rollwing_ros/layouts/tunnel.json (roll rate and airspeed against time, the hysteresis loop, twist
 and surfaces, diagnostics, safety and sweep status). One channel per ROS topic (raw CDR, ros2msg
 schemas), subscribed on ROS only while a client subscribes to it; best-effort QoS (latched topics
 transient local), bounded queues that drop their oldest message: a slow viewer never slows the
-twin. Exit codes: 0 stopped by SIGINT; 143 stopped by SIGTERM; 2 a bad option or a port in use.
+twin. Every ROS service (Service Call panel) and every node's parameters (Parameters panel);
+/clock, when the twin has its own, as the server's time. With --allow-control, tunnel and
+surface commands from the Publish panel, under a claim for the viewer. Exit codes: 0 stopped by
+SIGINT; 143 stopped by SIGTERM; 2 a bad option or a port in use.
 See rollwing_ros.ros.nodes.bridge.
 """
 
@@ -55,8 +58,23 @@ def main(argv: list[str] | None = None) -> int:
         help="run at this lower priority, so that the twin gets the CPU first (default "
         "%(default)s; 0: as the twin)",
     )
+    ap.add_argument(
+        "--allow-control",
+        action="store_true",
+        help="let viewers publish tunnel and surface commands (Foxglove's Publish panel), each "
+        "under a claim of its own, subject to the interlock (default: they watch, call services "
+        "and set parameters only)",
+    )
     args = ap.parse_args(argv[:cut])
-    return serve(args.port, args.host, args.topics, args.queue, argv[cut:], nice=args.nice)
+    return serve(
+        args.port,
+        args.host,
+        args.topics,
+        args.queue,
+        argv[cut:],
+        nice=args.nice,
+        allow_control=args.allow_control,
+    )
 
 
 if __name__ == "__main__":
