@@ -1,16 +1,24 @@
 """Roll rate against U, in the manner of Figs. 10-17: the twin's steady points over the model's
 curves, with the paper's printed speeds when given, each labelled with what it is: the twin (this
 bag), the model (steady, this bag's parameters), the paper's experiment (measured speeds, with
-their reading error) and the paper's theory (its reversal, with and without friction)."""
+their reading error) and the paper's theory (its reversal, with and without friction).
+
+The twin's own start, stop and friction bands (compare's speeds from this bag's R30A) are marked
+on the curves (dotted lines, hatched bands) and stated with their values in a strip above them,
+one row each, so that no label covers another or a point; the title states the test conditions
+(profile, surfaces, wing, ramp, rig: rollwing_ros.analysis.conditions) and the legend sits under
+the axes, outside the data."""
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from rollwing_ros.analysis.conditions import conditions_text
 from rollwing_ros.analysis.model_curves import MODEL, fixed_curves, model_curves
 from rollwing_ros.analysis.preload import load_plotting
 
@@ -115,19 +123,130 @@ def below(ax: Any, y: float = -0.12, ncol: int = 2) -> None:
         ax.legend(fontsize=6, ncol=ncol, loc="upper center", bbox_to_anchor=(0.5, y), frameon=False)
 
 
-def draw(results: list[dict[str, Any]], path: Path) -> None:
-    """The figure at ``path`` (PNG) and beside it as SVG (same name, ``.svg``)."""
+#: The twin's speeds the figure marks and states: (words, compare's key, marker in the strip;
+#: None: a band, drawn as a bar).
+TWIN_SPEEDS: tuple[tuple[str, str, str | None], ...] = (
+    ("start", "start_speed", START_MARK),
+    ("stop", "stop_speed", STOP_MARK),
+    ("friction band, rising", "friction_band_rising", None),
+    ("friction band, falling", "friction_band_falling", None),
+)
+#: Hatches of the twin's friction bands on the roll-rate axes (rising, falling: crossing where
+#: both overlap).
+BAND_HATCH = {"friction_band_rising": "////", "friction_band_falling": "\\\\\\\\"}
+#: Height of one row of the strip of the twin's speeds, inches (a 7-point label and a margin).
+ROW_HEIGHT = 0.2
+#: Height of the roll-rate axes, inches; and the figure's width.
+MAIN_HEIGHT, WIDTH = 5.4, 7.5
+#: Characters per line of the title's conditions.
+TITLE_WIDTH = 105
+
+
+def speed_value(v: Any) -> str:
+    """A twin's speed as the figure states it: ``10.50 m/s``, a band ``24.99–25.99 m/s``."""
+    if isinstance(v, list | tuple):
+        return f"{v[0]:.2f}–{v[1]:.2f} m/s"
+    return f"{v:.2f} m/s"
+
+
+def twin_rows(results: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """One row per twin speed the bags measured (a speed or band of None left out): its label
+    ("twin start 10.50 m/s", the run's name before it when several bags are drawn), value,
+    marker and the run's index."""
+    drawn = [res for res in results if res["points"]]
+    rows = []
+    for i, res in enumerate(drawn):
+        ex = res.get("extracted") or {}
+        who = f"{run_name(res)}: " if len(drawn) > 1 else ""
+        for words, key, mark in TWIN_SPEEDS:
+            v = ex.get(key)
+            if v is None or (isinstance(v, list | tuple) and any(x is None for x in v)):
+                continue
+            rows.append(
+                {
+                    "key": key,
+                    "run": i,
+                    "label": f"{who}twin {words} {speed_value(v)}",
+                    "value": v,
+                    "mark": mark,
+                }
+            )
+    return rows
+
+
+def run_name(res: dict[str, Any]) -> str:
+    """The run's name: the profile the sweep ran, else the bag's name."""
+    rr = res.get("recorded_result") or {}
+    cond = res.get("conditions") or {}
+    return str(rr.get("profile") or cond.get("profile") or Path(res["bag"]).name)
+
+
+def title(results: list[dict[str, Any]], with_paper: bool) -> str:
+    """What the figure shows, then each run's test conditions (wrapped)."""
+    head = f"Roll rate vs U: {TWIN} over ROS 2, {MODEL}" + (
+        f",\npaper's experiment (printed speeds on p = 0) and {THEORY}" if with_paper else ""
+    )
+    lines = [head]
+    for res in results:
+        if not res["points"]:
+            continue
+        cond = res.get("conditions")
+        what = conditions_text(cond) if cond else "test conditions not recorded"
+        lines.append(textwrap.fill(f"{run_name(res)}: {what}", TITLE_WIDTH))
+    return "\n".join(lines)
+
+
+def twin_marks(ax: Any, strip: Any, rows: list[dict[str, Any]], colors: list[Any]) -> None:
+    """The twin's speeds on the roll-rate axes (start and stop dotted, bands hatched) and in the
+    strip above, one row each with its label beside it: right of the mark in the left part of
+    the axes, left of it in the right part, so that it stays inside."""
+    lo, hi = ax.get_xlim()
+    for row_i, row in enumerate(rows):
+        color = colors[row["run"]]
+        v = row["value"]
+        if row["mark"] is None:
+            hatch = BAND_HATCH[row["key"]]
+            ax.axvspan(*v, facecolor="none", edgecolor=color, hatch=hatch, lw=0, alpha=0.45)
+            strip.plot(v, [row_i, row_i], "-|", color=color, lw=3, ms=6, solid_capstyle="butt")
+            left, right = v
+        else:
+            ax.axvline(v, color=color, ls=":", lw=0.9)
+            strip.plot([v], [row_i], row["mark"], color=color, ms=6, mec="k", mew=0.6)
+            left = right = v
+        on_right = right < lo + 0.6 * (hi - lo)
+        strip.annotate(
+            row["label"],
+            (right if on_right else left, row_i),
+            xytext=(6 if on_right else -6, 0),
+            textcoords="offset points",
+            ha="left" if on_right else "right",
+            va="center",
+            fontsize=7,
+            color="k",
+        )
+
+
+def figure(results: list[dict[str, Any]]) -> Any:
+    """The comparison figure (a matplotlib Figure; :func:`draw` saves it)."""
     load_plotting()
     import matplotlib.pyplot as plt
 
-    fig, ax = plt.subplots(figsize=(7.5, 6.4))
+    rows = twin_rows(results)
+    strip_h = ROW_HEIGHT * (len(rows) + 0.6) if rows else 0.0
+    fig = plt.figure(figsize=(WIDTH, MAIN_HEIGHT + strip_h + 1.0))
+    if rows:
+        grid = fig.add_gridspec(2, 1, height_ratios=[strip_h, MAIN_HEIGHT])
+        ax = fig.add_subplot(grid[1])
+        strip = fig.add_subplot(grid[0], sharex=ax)
+    else:
+        ax, strip = fig.add_subplot(), None
     u = np.linspace(0.5, 32.0, 316)
-    printed_all = []
+    printed_all, colors = [], []
     for res in results:
         if not res["points"]:
             continue
         rr = res.get("recorded_result") or {}
-        label = rr.get("profile", Path(res["bag"]).name)
+        label = run_name(res)
         rising = [p for p in res["points"] if p["branch"] == "rising"]
         falling = [p for p in res["points"] if p["branch"] == "falling"]
         line = ax.plot(
@@ -138,6 +257,7 @@ def draw(results: list[dict[str, Any]], path: Path) -> None:
             label=f"{label}: {TWIN}, rising",
         )[0]
         color = line.get_color()
+        colors.append(color)
         ax.plot(
             [p["airspeed"] for p in falling],
             [p["roll_rate"] for p in falling],
@@ -184,6 +304,20 @@ def draw(results: list[dict[str, Any]], path: Path) -> None:
                 lw=0.8,
                 label=f"{label}: {MODEL}, sliding friction",
             )
+        if any(r["run"] == len(colors) - 1 for r in rows):
+            ax.plot(
+                [], [], ":", color=color, lw=0.9, label=f"{label}: {TWIN}, start and stop (above)"
+            )
+            ax.fill_between(
+                [],
+                [],
+                [],
+                facecolor="none",
+                edgecolor=color,
+                hatch="////",
+                lw=0,
+                label=f"{label}: {TWIN}, friction bands (above): rising //, falling \\\\",
+            )
         printed = res.get("paper")
         if printed:
             paper_marks(ax, printed, color)
@@ -192,14 +326,28 @@ def draw(results: list[dict[str, Any]], path: Path) -> None:
     ax.axhline(0.0, color="k", lw=0.6)
     ax.set_xlabel("U (m/s)")
     ax.set_ylabel("roll rate p (rad/s, paper sign)")
-    ax.set_title(
-        f"Roll rate vs U: {TWIN} over ROS 2, {MODEL}"
-        + (f",\npaper's experiment (printed speeds on p = 0) and {THEORY}" if printed_all else ""),
-        fontsize=9,
-    )
-    below(ax)
     ax.grid(alpha=0.3)
-    fig.tight_layout()
+    top = ax
+    if strip is not None:
+        ax.set_xlim(ax.get_xlim())  # (the strip's marks must not widen it)
+        twin_marks(ax, strip, rows, colors)
+        strip.set_ylim(len(rows) - 0.4, -0.6)
+        strip.set_yticks([])
+        strip.tick_params(labelbottom=False, bottom=False)
+        strip.grid(axis="x", alpha=0.3)
+        strip.set_ylabel(f"{TWIN}:\nits speeds", fontsize=7)
+        top = strip
+    top.set_title(title(results, bool(printed_all)), fontsize=8)
+    below(ax)
+    fig.tight_layout(h_pad=0.4)
+    return fig
+
+
+def draw(results: list[dict[str, Any]], path: Path) -> None:
+    """The figure at ``path`` (PNG) and beside it as SVG (same name, ``.svg``)."""
+    import matplotlib.pyplot as plt
+
+    fig = figure(results)
     fig.savefig(path, dpi=110, bbox_inches="tight")
     fig.savefig(path.with_suffix(".svg"), bbox_inches="tight")
     plt.close(fig)

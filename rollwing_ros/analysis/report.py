@@ -8,6 +8,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from rollwing_ros.analysis.conditions import conditions, conditions_text
 from rollwing_ros.analysis.figure import draw, experiment_name
 from rollwing_ros.analysis.model_curves import MODEL, gearing_check
 from rollwing_ros.analysis.steady_points import recorded_result, steady_points, summary_dict
@@ -26,6 +27,7 @@ TOPICS = (
     "/gearing/schedule",
     "/wing/state",
     "/safety/status",
+    "/rig/description",
 )
 
 
@@ -111,6 +113,7 @@ def analyse(
         + [f"{path}: {line}" for line in r30a_problems],
         "messages": {k: len(v) for k, v in data.messages.items()},
         "recorded_result": rec,
+        "conditions": conditions(data, rec),
         "extracted": summary_dict(summarise(pts)),
         "points": [
             {
@@ -243,6 +246,12 @@ def markdown(results: list[dict[str, Any]]) -> str:
             lines.append(f"- **problem**: {prob}")
         for why in res.get("incomplete", []):
             lines.append(f"- **incomplete**: {why}")
+        cond = res.get("conditions")
+        if cond:
+            lines += [
+                f"Test conditions: {cond['profile'] or 'profile unknown'}: {conditions_text(cond)}",
+                "",
+            ]
         if not res["points"]:
             lines += ["No steady points could be extracted.", ""]
             continue
