@@ -31,11 +31,13 @@ def ramp(setpoints: list[float]) -> dict[str, Any] | None:
 
 def sweep_ramps(data: BagData) -> dict[str, Any]:
     """The profile's name and its first rising and falling branch as the sweep ran them (one
-    setpoint per point index, /sweep/status), with how many rising branches it ran (repeats)."""
+    setpoint per point index, /sweep/status), with how many rising branches it ran (repeats),
+    how many points it reached and how many the profile has (a sweep cut short ran fewer)."""
     points: dict[int, tuple[int, float]] = {}
-    profile = None
+    profile, count = None, 0
     for _, m in data.topic("/sweep/status"):
         profile = profile or m.profile or None
+        count = max(count, int(m.point_count))
         if m.phase not in ("done", "failed") and m.airspeed_setpoint > 0.0:
             points[m.point_index] = (m.branch, float(m.airspeed_setpoint))
     branches: list[tuple[int, list[float]]] = []
@@ -51,6 +53,8 @@ def sweep_ramps(data: BagData) -> dict[str, Any]:
         "up": ramp(up),
         "down": ramp(down),
         "repeats": sum(1 for b, _ in branches if b == RISING),
+        "points_run": len(points),
+        "profile_points": count,
     }
 
 
@@ -100,6 +104,8 @@ def conditions(data: BagData, recorded: dict[str, Any] | None) -> dict[str, Any]
         "up": sweep["up"],
         "down": sweep["down"],
         "repeats": sweep["repeats"],
+        "points_run": sweep["points_run"],
+        "profile_points": sweep["profile_points"],
     }
 
 
@@ -133,6 +139,9 @@ def conditions_text(c: dict[str, Any]) -> str:
     ramps = [t for t in (ramp_text(c.get("up"), "up"), ramp_text(c.get("down"), "down")) if t]
     if (c.get("repeats") or 0) > 1:
         ramps.append(f"x {c['repeats']}")
+    run, of = c.get("points_run") or 0, c.get("profile_points") or 0
+    if ramps and run < of:
+        ramps.append(f"as far as it ran: {run} of the profile's {of} points")
     line = ", ".join(parts)
     if ramps:
         line += "; " + ", ".join(ramps)

@@ -304,10 +304,12 @@ def figure(results: list[dict[str, Any]]) -> Any:
                 lw=0.8,
                 label=f"{label}: {MODEL}, sliding friction",
             )
-        if any(r["run"] == len(colors) - 1 for r in rows):
+        mine = [r for r in rows if r["run"] == len(colors) - 1]
+        if any(r["mark"] is not None for r in mine):
             ax.plot(
                 [], [], ":", color=color, lw=0.9, label=f"{label}: {TWIN}, start and stop (above)"
             )
+        if any(r["mark"] is None for r in mine):
             ax.fill_between(
                 [],
                 [],
@@ -335,7 +337,7 @@ def figure(results: list[dict[str, Any]]) -> Any:
         strip.set_yticks([])
         strip.tick_params(labelbottom=False, bottom=False)
         strip.grid(axis="x", alpha=0.3)
-        strip.set_ylabel(f"{TWIN}:\nits speeds", fontsize=7)
+        strip.set_ylabel("twin", fontsize=7, rotation=0, ha="right", va="center")
         top = strip
     top.set_title(title(results, bool(printed_all)), fontsize=8)
     below(ax)
