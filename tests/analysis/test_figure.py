@@ -132,3 +132,8 @@ def test_a_ramp_of_uneven_steps_and_a_varied_setting_are_said_so() -> None:
         "eta_te varied (set during the run), rigid (spring locked); up 4–7 m/s (3 points), "
         "down 6–5 m/s in 0.5 m/s steps (3 points), x 2"
     )
+    cut = {"eta_te_deg": 5.0, "up": ramp([4.0, 5.0]), "points_run": 2, "profile_points": 58}
+    assert conditions_text(cut) == (
+        "eta_te = 5.0 deg; up 4–5 m/s in 1 m/s steps (2 points), as far as it ran: 2 of the "
+        "profile's 58 points"
+    )
