@@ -34,18 +34,22 @@ import time
 from pathlib import Path
 from typing import Any
 
-from rollwing_ros.analysis.report import analyse, write
 from rollwing_ros.bag.reader import BagError, mcap_files
 from rollwing_ros.bag.salvage import MAGIC
-from rollwing_ros.calibration.speeds import PAPER_SPEEDS
 from rollwing_ros.config.yamlfile import read_mapping
 from rollwing_ros.sweep.progress import Progress
 from rollwing_ros.validation import paper
+
+# The analysis (rollwing_ros.analysis.report: scipy, the rig's model, about 2 s to import) and the
+# paper's speeds file (rollwing_ros.calibration.speeds) are imported once the bag paths are
+# checked, so that a mistyped path is answered at once.
 
 
 def printed() -> dict[str, dict[str, Any]]:
     """The paper's printed speeds per gearing ratio, with the reading error (1 sigma, m/s) its
     experimental speeds are taken to have (the speeds file's ``uncertainty``)."""
+    from rollwing_ros.calibration.speeds import PAPER_SPEEDS
+
     sigma = float(read_mapping(PAPER_SPEEDS, ValueError)["uncertainty"])
     return {r: {**speeds, "reading_error": sigma} for r, speeds in paper.EXPERIMENT.items()}
 
@@ -84,6 +88,8 @@ def not_a_bag(path: str) -> str | None:
 
 def analyse_all(bags: list[str], window: float, quiet: bool) -> list[dict[str, Any]]:
     """Each bag analysed, with a progress line (bags done, time left) on stderr."""
+    from rollwing_ros.analysis.report import analyse
+
     progress = Progress(total=len(bags))
     progress.update(0, time.monotonic())
     results, speeds = [], printed()
@@ -121,6 +127,8 @@ def main(argv: list[str] | None = None) -> int:
     out = args.out or (
         Path(args.bags[0]) if Path(args.bags[0]).is_dir() else Path(args.bags[0]).parent
     )
+    from rollwing_ros.analysis.report import write
+
     try:
         write(results, out)
     except OSError as err:

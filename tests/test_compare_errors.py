@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from rollwing_ros import compare
+from rollwing_ros.bag.salvage import MAGIC
 
 REF = Path(__file__).resolve().parent.parent / "bags" / "reference" / "ref_r0_flexible"
 
@@ -69,16 +70,20 @@ def test_every_path_is_checked_before_any_bag_is_read(
 def test_an_output_that_cannot_be_written_is_one_line_exit_2(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    """--out naming a file: one line naming it, exit 2."""
+    """--out naming a file: one line naming it, exit 2. (The bag: an MCAP file with nothing
+    after its magic, read at once.)"""
+    bag = tmp_path / "bag.mcap"
+    bag.write_bytes(MAGIC)
     blocked = tmp_path / "file"
     blocked.write_text("")
-    assert compare.main([str(REF), "--out", str(blocked), "--quiet"]) == 2
+    assert compare.main([str(bag), "--out", str(blocked), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"compare: cannot write to {blocked}") and err.count("\n") == 1
 
 
 def test_the_command_says_it_in_one_line(tmp_path: Path) -> None:
-    """The process as a user runs it: exit 2, one stderr line naming the path, no traceback."""
+    """The process as a user runs it: exit 2 at once (before the analysis is imported), one
+    stderr line naming the path, no traceback."""
     missing = tmp_path / "nope"
     proc = subprocess.run(
         [sys.executable, "-m", "rollwing_ros.compare", str(missing)],

@@ -319,24 +319,33 @@ def test_params_files_are_those_inside_ros_args() -> None:
 MISSING_FILE_TIMEOUT = 20.0
 
 
-def test_a_missing_params_file_is_one_line_before_ros_starts(tmp_path: Path) -> None:
+def test_a_missing_params_file_is_one_line_before_ros_starts() -> None:
     """``rollwing-sim --ros-args --params-file /nonexistent.yaml`` as a user types it (issue 24,
     item 4c): exit 2 in seconds, one stderr line naming the file and the system's reason (rcl
-    alone says only "Error opening YAML file"), no traceback. A directory is refused alike."""
+    alone says only "Error opening YAML file"), no traceback."""
+    path = "/nonexistent.yaml"
+    proc = subprocess.run(
+        [sys.executable, "-m", "rollwing_ros.sim_node", "--ros-args", "--params-file", path],
+        env=ros_env(fresh_domain_id()),
+        capture_output=True,
+        text=True,
+        timeout=MISSING_FILE_TIMEOUT,
+    )
+    assert proc.returncode == 2, proc.stderr
+    assert proc.stderr == (
+        f"rollwing_sim: bad --ros-args: --params-file {path}: cannot read: "
+        "No such file or directory\n"
+    )
+    assert proc.stdout == ""
+
+
+def test_a_params_file_that_will_not_open_is_said_with_the_reason(tmp_path: Path) -> None:
+    """A directory, a missing file: the first that cannot be opened, with the system's words."""
     (tmp_path / "dir.yaml").mkdir()
-    for path, why in (
-        ("/nonexistent.yaml", "No such file or directory"),
-        (str(tmp_path / "dir.yaml"), "Is a directory"),
-    ):
-        proc = subprocess.run(
-            [sys.executable, "-m", "rollwing_ros.sim_node", "--ros-args", "--params-file", path],
-            env=ros_env(fresh_domain_id()),
-            capture_output=True,
-            text=True,
-            timeout=MISSING_FILE_TIMEOUT,
-        )
-        assert proc.returncode == 2, proc.stderr
-        assert proc.stderr == (
-            f"rollwing_sim: bad --ros-args: --params-file {path}: cannot read: {why}\n"
-        )
-        assert proc.stdout == ""
+    (tmp_path / "ok.yaml").write_text("{}\n")
+    ok, folder = str(tmp_path / "ok.yaml"), str(tmp_path / "dir.yaml")
+    assert node_cli.unreadable_params_file(["--ros-args", "--params-file", ok]) is None
+    args = ["--ros-args", "--params-file", ok, "--params-file", folder, "--params-file", "/no"]
+    assert node_cli.unreadable_params_file(args) == (
+        f"--params-file {folder}: cannot read: Is a directory"
+    )
