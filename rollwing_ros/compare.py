@@ -14,9 +14,8 @@ and without). Writes comparison.png (and .svg), comparison.md and comparison.jso
 (default: the first bag's directory); with several bags a progress line counts them and estimates
 the time left. A truncated or corrupted bag is reported, and every intact chunk is used.
 
-Every bag path is checked before anything is read or written: a path that is no bag (missing, a
-directory without a .mcap file, a file that cannot be opened or holds no MCAP magic at either
-end) is one line naming it, and exit 2, with no output written anywhere.
+Every bag path is checked first: one that is no bag (rollwing_ros.analysis.inputs) is one line
+naming it, exit 2, nothing written.
 
 A sweep that is not whole (no sweep result, a failed sweep, fewer steady points than its profile
 has) is said to be incomplete in the output, the table ("incomplete" lines) and the JSON
@@ -34,15 +33,12 @@ import time
 from pathlib import Path
 from typing import Any
 
-from rollwing_ros.bag.reader import BagError, mcap_files
-from rollwing_ros.bag.salvage import MAGIC
+from rollwing_ros.analysis.inputs import not_a_bag
 from rollwing_ros.config.yamlfile import read_mapping
 from rollwing_ros.sweep.progress import Progress
 from rollwing_ros.validation import paper
 
-# The analysis (rollwing_ros.analysis.report: scipy, the rig's model, about 2 s to import) and the
-# paper's speeds file (rollwing_ros.calibration.speeds) are imported once the bag paths are
-# checked, so that a mistyped path is answered at once.
+# (The analysis and the speeds file, about 2 s to import, once the bag paths are checked.)
 
 
 def printed() -> dict[str, dict[str, Any]]:
@@ -52,38 +48,6 @@ def printed() -> dict[str, dict[str, Any]]:
 
     sigma = float(read_mapping(PAPER_SPEEDS, ValueError)["uncertainty"])
     return {r: {**speeds, "reading_error": sigma} for r, speeds in paper.EXPERIMENT.items()}
-
-
-def not_a_bag(path: str) -> str | None:
-    """Why ``path`` is no bag compare can read, in words naming it (None: it is one).
-
-    A bag is a rosbag2 directory with at least one .mcap file, or one .mcap file; each of its
-    files must open, and at least one must carry the MCAP magic at its start or its end. That is
-    all: a file cut off or damaged inside is still a bag (the salvaging reader keeps every intact
-    chunk and reports the rest), but a missing path, an empty directory or a file that is not
-    MCAP at all is a mistake on the command line, said before anything is written.
-    """
-    try:
-        files = mcap_files(path)
-    except BagError as err:
-        return str(err)
-    marked = False
-    for f in files:
-        try:
-            with f.open("rb") as fh:
-                head = fh.read(len(MAGIC))
-                size = fh.seek(0, 2)
-                tail = b""
-                if size >= 2 * len(MAGIC):
-                    fh.seek(size - len(MAGIC))
-                    tail = fh.read(len(MAGIC))
-        except OSError as err:
-            return f"{f}: cannot read: {err.strerror or err}"
-        marked = marked or MAGIC in (head, tail)
-    if not marked:
-        what = "an empty file" if all(f.stat().st_size == 0 for f in files) else "no MCAP magic"
-        return f"{path}: not an MCAP bag ({what})"
-    return None
 
 
 def analyse_all(bags: list[str], window: float, quiet: bool) -> list[dict[str, Any]]:
