@@ -28,7 +28,10 @@ from rcl_interfaces.msg import ParameterValue
 from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters
 from rclpy.node import Node
 
-from rollwing_ros.ros.nodes.bridge.calls import CALL_TIMEOUT, RosCalls
+from rollwing_ros.ros.nodes.bridge.calls import RosCalls
+
+#: Seconds a parameter request waits for the nodes (the server's poll loop waits meanwhile).
+PARAMETER_TIMEOUT = 3.0
 
 STATUS_ID = "rollwing_bridge.parameters"
 #: ParameterValue field of each ROS parameter type.
@@ -113,7 +116,7 @@ def split_name(name: str) -> tuple[str, str]:
 class Parameters:
     """Gets and sets the graph's parameters for the server's threads (module docstring)."""
 
-    def __init__(self, node: Node, calls: RosCalls, timeout: float = CALL_TIMEOUT) -> None:
+    def __init__(self, node: Node, calls: RosCalls, timeout: float = PARAMETER_TIMEOUT) -> None:
         self.node = node
         self.calls = calls
         self.timeout = timeout
@@ -138,7 +141,7 @@ class Parameters:
             try:
                 out[key] = future.result(timeout=max(deadline - time.monotonic(), 0.0))
             except Exception as err:
-                self.log.warning(f"{what} of {key}: {err or 'timed out'}")
+                self.log.warning(f"{what} of {key}: {str(err) or 'no answer in time'}")
         return out
 
     def get(self, names: list[str]) -> list[Parameter]:
@@ -159,21 +162,18 @@ class Parameters:
             except Exception as err:
                 self.log.warning(f"cannot list the graph's nodes: {err}")
                 return []
-            listed = self._wait(
-                {
-                    n: self.calls.call(
-                        ListParameters, f"{n}/list_parameters", ListParameters.Request(depth=0)
-                    )
-                    for n in nodes
-                },
-                deadline,
-                "list_parameters",
-            )
-            wanted = {n: sorted(r.result.names) for n, r in listed.items()}
+            # each node listed then asked, all at once: one that does not answer delays no other
+            chained = {n: self._list_then_get(n) for n in nodes}
+            answered = self._wait(chained, deadline, "parameters")
+            wanted = {n: names_ for n, (names_, _) in answered.items()}
+            return self._convert({n: r for n, (_, r) in answered.items()}, wanted)
         got = self._wait(
             {
                 n: self.calls.call(
-                    GetParameters, f"{n}/get_parameters", GetParameters.Request(names=params)
+                    GetParameters,
+                    f"{n}/get_parameters",
+                    GetParameters.Request(names=params),
+                    self.timeout,
                 )
                 for n, params in wanted.items()
                 if params
@@ -181,6 +181,39 @@ class Parameters:
             deadline,
             "get_parameters",
         )
+        return self._convert(got, wanted)
+
+    def _list_then_get(self, node: str) -> Future[Any]:
+        """(names, GetParameters response) of every parameter of ``node``."""
+        out: Future[Any] = Future()
+        listed = self.calls.call(
+            ListParameters, f"{node}/list_parameters", ListParameters.Request(depth=0), self.timeout
+        )
+
+        def on_listed(f: Future[Any]) -> None:
+            try:
+                names = sorted(f.result().result.names)
+            except Exception as err:
+                out.set_exception(err)
+                return
+            got = self.calls.call(
+                GetParameters,
+                f"{node}/get_parameters",
+                GetParameters.Request(names=names),
+                self.timeout,
+            )
+            got.add_done_callback(
+                lambda g: (
+                    out.set_exception(e)
+                    if (e := g.exception()) is not None
+                    else out.set_result((names, g.result()))
+                )
+            )
+
+        listed.add_done_callback(on_listed)
+        return out
+
+    def _convert(self, got: dict[str, Any], wanted: dict[str, list[str]]) -> list[Parameter]:
         out = []
         for node, response in got.items():
             for param, value in zip(wanted[node], response.values, strict=False):
@@ -218,6 +251,7 @@ class Parameters:
                     SetParameters.Request(
                         parameters=[RosParameter(name=k, value=v) for k, v in items]
                     ),
+                    self.timeout,
                 )
                 for n, items in by_node.items()
             },

@@ -131,7 +131,12 @@ class Services:
 
     def discover(self) -> None:
         """Advertise new services, remove those gone (on the ROS thread)."""
-        now = {name: types[0] for name, types in self.node.get_service_names_and_types() if types}
+        ours = self.node.get_fully_qualified_name() + "/"
+        now = {
+            name: types[0]
+            for name, types in self.node.get_service_names_and_types()
+            if types and not name.startswith(ours)
+        }
         gone = [name for name in self.services if name not in now]
         if gone:
             self.server.remove_services(gone)

@@ -260,10 +260,10 @@ class Topics:
                 continue
             topic.readvertised += 1
             with self.sender._lock:
-                old = topic.channel
+                # closed first: the SDK hands back an open channel of the same topic and schema
+                topic.channel.close()
                 topic.channel = self.channel(topic.name, topic.type_name)
                 self.by_channel[topic.channel.id()] = topic
-                old.close()
             self.log.info(
                 f"{topic.name}: a client's subscription to channel {cid} was refused by the "
                 f"server (advertised too recently); advertised again as {topic.channel.id()}"
