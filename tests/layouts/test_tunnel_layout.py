@@ -18,6 +18,31 @@ NUMERIC = PRIMITIVES - {"string", "wstring"}
 PATH_KEYS = {"value", "topicPath", "topicToRender", "diffTopicPath"}
 
 
+def _literal_calls(method: str) -> dict[str, str]:
+    """Name -> ROS type of every ``<method>(Type, "literal name", ...)`` in the nodes."""
+    out: dict[str, str] = {}
+    for f in (PKG / "ros").rglob("*.py"):
+        tree = ast.parse(f.read_text())
+        types = {
+            a.asname or a.name: f"{n.module.replace('.', '/')}/{a.name}"
+            for n in ast.walk(tree)
+            if isinstance(n, ast.ImportFrom) and n.module and n.module.endswith((".msg", ".srv"))
+            for a in n.names
+        }
+        for n in ast.walk(tree):
+            if (
+                isinstance(n, ast.Call)
+                and isinstance(n.func, ast.Attribute)
+                and n.func.attr == method
+                and len(n.args) >= 2
+                and isinstance(n.args[0], ast.Name)
+                and n.args[0].id in types
+                and isinstance(n.args[1], ast.Constant)
+            ):
+                out["/" + str(n.args[1].value).lstrip("/")] = types[n.args[0].id]
+    return out
+
+
 def published_topics() -> dict[str, str]:
     """Topic -> ROS type of every ``create_publisher(Type, "literal name", ...)`` in the nodes."""
     out: dict[str, str] = {}
@@ -67,11 +92,15 @@ def field_type(type_name: str, path: str) -> str:
     """The type at a dotted field path (``header.stamp.sec``); KeyError names what is missing."""
     current = type_name
     for name in path.split("."):
-        name = name.split("[", 1)[0]
+        name, index, _ = name.partition("[")
         known = fields(current.removesuffix("[]"))
         if name not in known:
             raise KeyError(f"{current} has no field {name!r} (it has {sorted(known)})")
         current = known[name]
+        if index:  # an element (``[0]``) or every element (``[:]``) of an array
+            if not current.endswith("[]"):
+                raise KeyError(f"{name} of {type_name} is not an array")
+            current = current.removesuffix("[]")
     return current
 
 
@@ -148,3 +177,32 @@ def test_the_field_resolver_refuses_what_is_not_there() -> None:
         assert "roll_rate" in str(err)
     else:
         raise AssertionError("a missing field was accepted")
+
+
+def test_an_r30a_trace_shows_in_a_fast_run() -> None:
+    """Faster than real time the twin sends /r30a/block, not /r30a: a time plot of each block's
+    first sample, and the latest block's samples by index."""
+    plots = [c for k, c in layout()["configById"].items() if k.startswith("Plot!")]
+    timed = {p["value"] for c in plots if c["xAxisVal"] == "timestamp" for p in c["paths"]}
+    assert "/r30a/block.roll_rate[0]" in timed and "/r30a.roll_rate" in timed
+    by_index = {p["value"] for c in plots if c["xAxisVal"] == "index" for p in c["paths"]}
+    assert "/r30a/block.roll_rate[:]" in by_index
+
+
+def test_the_control_panels_name_real_services_and_a_command_topic() -> None:
+    configs = layout()["configById"]
+    services = _literal_calls("create_service")
+    called = {c["serviceName"]: c for k, c in configs.items() if k.startswith("CallService!")}
+    assert {"/tunnel/estop", "/tunnel/reset"} <= set(called)
+    for name, c in called.items():
+        assert name in services, f"no node serves {name} (served: {sorted(services)})"
+        assert services[name] == "std_srvs/srv/Trigger" and json.loads(c["requestPayload"]) == {}
+    from rollwing_ros.ros.nodes.bridge.client_publish import COMMANDS  # what a viewer may send
+
+    (publish,) = [c for k, c in configs.items() if k.startswith("Publish!")]
+    topic, datatype = publish["topicName"], publish["datatype"]
+    cls = COMMANDS[topic][0]
+    assert topic == "/tunnel/command" and datatype == f"rollwing_msgs/msg/{cls.__name__}"
+    for key in json.loads(publish["value"]):
+        field_type(datatype, key)  # every field it sends exists
+    assert any(k.startswith("Parameters!") for k in configs)
