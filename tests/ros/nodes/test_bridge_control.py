@@ -319,6 +319,9 @@ def test_commands_only_with_allow_control_under_the_viewers_claim(rig: Rig) -> N
     status = c.messages("/safety/status", SafetyStatus)
     assert any(s.tunnel_owner.startswith("foxglove:") for s in status)
     assert all(s.last_rejected_controller != "spoof" for s in status)
+    publish(c, TunnelCommand(airspeed_setpoint=100.0))  # above the top speed: the twin refuses
+    why = wait_for(lambda: c.pump() or c.said("the twin rejected command"), 20.0, "the rejection")
+    assert "foxglove:" in why[0] and "m/s" in why[0], why
     refused = connected(rig.control, rig.control_port)
     advertise_command(refused, "/safety/status")
     assert wait_for(lambda: refused.pump() or refused.said("may not publish"), 10.0, "refusal")
@@ -405,3 +408,23 @@ def test_the_official_foxglove_client_library(rig: Rig) -> None:
         "command refused",
         "estop latched",
     ], done.stdout
+
+
+def test_a_service_that_never_answers_or_a_bad_request_is_an_error_not_a_hang(rig: Rig) -> None:
+    """The test's own graph serves parameter services but never spins while it waits here: the
+    call fails after the bridge's timeout, and the server answers other requests meanwhile."""
+    from rcl_interfaces.srv import ListParameters
+    from std_srvs.srv import Trigger
+
+    c = connected(rig.watch, rig.watch_port)
+    silent = f"/test_graph_{rig.graph.domain_id}/list_parameters"
+    svc = wait_for(lambda: c.pump() or c.services.get(silent), 20.0, silent)
+    request = bytes(serialize_message(ListParameters.Request()))
+    c.ws.send(struct.pack("<BIII", SERVICE_REQUEST, svc["id"], 999, 3) + b"cdr" + request)
+    c.subscribe(c.channel("/tunnel/state"))
+    wait_for(lambda: c.pump() or c.data, 3.0, "data while the call waits")
+    failure = wait_for(lambda: c.pump() or c.responses.get(999), 10.0, "the call's failure")
+    assert isinstance(failure, str) and "timed out" in failure, failure
+    garbage = c.call("/tunnel/claim", Trigger.Request())  # not a ClaimControl request
+    assert isinstance(garbage, str) and "does not decode" in garbage, garbage
+    c.ws.close()
