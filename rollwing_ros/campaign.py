@@ -1,12 +1,13 @@
 """A test matrix as one campaign: several tunnel tests over ROS 2, in parallel, one summary.
 
 ``python -m rollwing_ros.campaign [--matrix paper | FILE] [--workers N] [--scheduler ADDRESS]
-[--out DIR]``
+[--out DIR] [--domains A-B]``
 
 Runs every tunnel test of the matrix (default: the paper's six, r = -1, 0, 1 with the flexible
 and the rigid spring, Figs. 10-15) as its own experiment (python -m rollwing_ros.experiment) on
-its own ROS domain, up to --workers at a time (default: what the cores allow), or as tasks on a
-Dask distributed cluster with --scheduler (each task starts its run's ROS graph on its worker).
+its own ROS domain (of --domains A-B, default ROLLWING_DOMAINS or 1-100), up to --workers at a
+time (default: what the cores allow), or as tasks on a Dask distributed cluster with --scheduler
+(each task starts its run's ROS graph on its worker).
 One progress line follows the whole campaign. Writes in --out (default bags/campaign_<name>_
 <date-time>): each run's bag and log, campaign.json, campaign.md (start, stop, friction-band and
 reversal speeds per run beside the paper's) and fig16_flexible / fig17_rigid (.png, .svg: the
@@ -23,10 +24,11 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-from rollwing_ros.matrix.pool import ClusterError, default_workers, run_cluster, run_local
+from rollwing_ros.matrix import pool
 from rollwing_ros.matrix.progress import CampaignProgress
 from rollwing_ros.matrix.spec import MatrixError, load_matrix
 from rollwing_ros.matrix.summary import write
+from rollwing_ros.ros.plumbing.domains import domain_range
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -36,13 +38,8 @@ def main(argv: list[str] | None = None) -> int:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     ap.add_argument("--matrix", default="paper", help="'paper' (default) or a matrix YAML file")
-    ap.add_argument(
-        "--workers",
-        type=int,
-        default=None,
-        help=f"runs at a time on this machine (default {default_workers()}: a run keeps about "
-        "two cores busy)",
-    )
+    cores = f"default {pool.default_workers()}: a run keeps about two cores busy"
+    ap.add_argument("--workers", type=int, help=f"runs at a time on this machine ({cores})")
     ap.add_argument(
         "--scheduler",
         default=None,
@@ -53,6 +50,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--timeout", type=float, default=600.0, help="seconds each run may take (default 600)"
     )
+    ap.add_argument("--domains", metavar="A-B", help="ROS domains of the runs (ROLLWING_DOMAINS)")
     ap.add_argument("--quiet", action="store_true", help="no progress line")
     args = ap.parse_args(argv)
     if args.workers is not None and not 1 <= args.workers <= 64:
@@ -72,7 +70,14 @@ def main(argv: list[str] | None = None) -> int:
     if out.exists() and any(out.iterdir()):
         print(f"campaign: {out} exists and is not empty", file=sys.stderr)
         return 2
-    workers = args.workers or default_workers()
+    workers = args.workers or pool.default_workers()
+    try:
+        span = domain_range(args.domains, "--domains") if args.domains else domain_range()
+        runs = len(matrix.runs)
+        pool.check_domains(span, runs if args.scheduler else min(workers, runs))
+    except ValueError as err:
+        print(f"campaign: {err}", file=sys.stderr)
+        return 2
     last = [""]
 
     def show(progress: CampaignProgress, now: float) -> None:
@@ -84,10 +89,12 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.monotonic()
     try:
         if args.scheduler:
-            results = run_cluster(matrix, out.resolve(), args.scheduler, args.timeout, show)
+            results = pool.run_cluster(
+                matrix, out.resolve(), args.scheduler, args.timeout, show, span
+            )
         else:
-            results = run_local(matrix, out, workers, args.timeout, show)
-    except ClusterError as err:
+            results = pool.run_local(matrix, out, workers, args.timeout, show, span)
+    except pool.ClusterError as err:
         print(f"\ncampaign: {err}", file=sys.stderr)
         return 2
     if not args.quiet:

@@ -9,8 +9,9 @@
 A command holds only for the twin's lease, so the tool keeps sending it while it holds (by
 default until Ctrl-C); when it stops, the watchdog runs the tunnel down and returns the surfaces
 to neutral. An emergency stop ends the hold: the tool stops sending and exits 1 naming the stop
-(after the reset, a new command starts the tunnel again). It runs on ROS_DOMAIN_ID. Exit 1 when
-the twin refuses, with its reason.
+(after the reset, a new command starts the tunnel again). It runs on --domain N, else on
+ROS_DOMAIN_ID, else on domain 0 (the experiment prints the domain it runs on). Exit 1 when the
+twin refuses, with its reason; 2 for bad input (one line).
 (rollwing_ros.ros.jobs.command_tool)
 """
 
@@ -23,6 +24,7 @@ from rclpy.executors import ExternalShutdownException
 from rollwing_msgs.msg import SurfaceCommand, TunnelCommand
 
 from rollwing_ros.ros.jobs.command_tool import CommandFailed, Operator, hold_from, status_text
+from rollwing_ros.ros.plumbing.domains import choose_domain
 from rollwing_ros.ros.plumbing.security import check_security
 
 
@@ -35,6 +37,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--name", default="manual", help="controller name for the claim")
     ap.add_argument("--timeout", type=float, default=10.0, help="wait for the twin, s")
+    ap.add_argument(
+        "--domain", type=int, default=None, metavar="N", help="ROS domain (default ROS_DOMAIN_ID)"
+    )
     sub = ap.add_subparsers(dest="action", required=True)
     t = sub.add_parser("tunnel", help="set the airspeed, m/s")
     t.add_argument("airspeed", type=float)
@@ -51,7 +56,12 @@ def main(argv: list[str] | None = None) -> int:
     if refused is not None:
         return refused
     try:
-        op = Operator(args.name, timeout=args.timeout)
+        domain = choose_domain(args.domain, private=False)
+    except ValueError as err:
+        print(f"command: {err}", file=sys.stderr)
+        return 2
+    try:
+        op = Operator(args.name, domain_id=domain.id, timeout=args.timeout)
     except Exception as err:  # rclpy may fail to start (e.g. SROS2 asked for, see security)
         print(f"command: {err}", file=sys.stderr)
         return 2

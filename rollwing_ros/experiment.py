@@ -2,9 +2,10 @@
 
 ``python -m rollwing_ros.experiment [--profile r0_flexible] [--name NAME] [--r30a-rate HZ]``
 
-Starts the sim node (owning the clock, as fast as it can), the recorder and the sweep controller
-as separate processes on a private ROS domain (rollwing_ros.ros.jobs.experiment), runs the ramp
-profile, stops everything cleanly, and runs the comparison on the bag (rollwing_ros.analysis).
+Starts the graph of rollwing_ros/launch/experiment.launch.yaml: the sim node (owning the clock, as
+fast as it can), the recorder and the sweep controller as separate processes on one ROS domain
+(--domain, else ROS_DOMAIN_ID, else a private one; printed at start), runs the ramp profile,
+stops everything cleanly, and runs the comparison on the bag (rollwing_ros.analysis).
 Leaves bags/<name>/ (metadata.yaml, <name>_0.mcap) with comparison.png/.md/.json. A progress line
 shows phase, airspeed and roll rate. A process that fails stops the others, reported with its log.
 """
@@ -17,8 +18,7 @@ import time
 from datetime import datetime
 from pathlib import Path
 
-from rollwing_ros.ros.jobs.experiment import ExperimentFailed, run, sim_parameters
-from rollwing_ros.ros.plumbing.launch import parse_assignments
+from rollwing_ros.ros.jobs import experiment as job
 from rollwing_ros.sweep.profile import ProfileError, load_profile, shipped_profiles
 
 
@@ -76,7 +76,8 @@ def main(argv: list[str] | None = None) -> int:
         help="serve the run to Foxglove while it happens (the bridge, ws://127.0.0.1:PORT; "
         "default port 8765)",
     )
-    ap.add_argument("--quiet", action="store_true")
+    ap.add_argument("--domain", type=int, help="ROS domain (else ROS_DOMAIN_ID, else private)")
+    ap.add_argument("--quiet", action="store_true")  # (no progress line, no domain line)
     args = ap.parse_args(argv)
     try:
         prof = load_profile(args.profile)
@@ -87,19 +88,14 @@ def main(argv: list[str] | None = None) -> int:
     bag = args.bags / name
     t0 = time.monotonic()
     try:
-        sim_params = sim_parameters(args.sim_param, args.params_file)
-        gear = (
-            None
-            if args.gearing is None
-            else {"mode": args.gearing, **parse_assignments(args.gearing_param)}
-        )
-        run(
-            args.profile, bag, args.r30a_rate, args.timeout, args.quiet, sim_params, gear, args.live
-        )
+        sim_params = job.sim_parameters(args.sim_param, args.params_file)
+        gear = job.gearing_parameters(args.gearing, args.gearing_param)
+        a, sim = args, sim_params
+        job.run(a.profile, bag, a.r30a_rate, a.timeout, a.quiet, sim, gear, a.live, a.domain)
     except ValueError as err:
         print(f"experiment: {err}", file=sys.stderr)
         return 2
-    except ExperimentFailed as err:
+    except job.ExperimentFailed as err:
         print(f"\nexperiment failed: {err}", file=sys.stderr)
         return 1
     print(f"bag {bag} recorded in {time.monotonic() - t0:.1f} s", flush=True)  # (campaign: next)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Iterator
 
 import pytest
@@ -15,6 +16,10 @@ from rollwing_ros.validation import aero_cases
 # project's Fast DDS profile as every process of the project does: Fast DDS reads it once, at the
 # process's first participant, whichever test creates that.
 use_fast_discovery()
+# Every test picks its domains from ROLLWING_DOMAINS (rollwing_ros.ros.plumbing.domains): a
+# ROS_DOMAIN_ID exported in the shell that runs the suite would put every experiment the tests
+# start without a domain of their own on that one domain (the experiment honours it).
+os.environ.pop("ROS_DOMAIN_ID", None)
 
 
 @pytest.fixture(scope="session")

@@ -7,6 +7,7 @@ import json
 from pathlib import Path
 
 import pytest
+import yaml
 
 from rollwing_ros import campaign
 
@@ -40,7 +41,22 @@ def read(out: Path) -> dict:
 def test_runs_in_parallel_one_summary_and_a_failed_run_stops_nothing(tmp_path: Path) -> None:
     f = matrix(tmp_path, "  - {name: broken, profile: q0.yaml, sim: {no_such_parameter: 1.0}}\n")
     out = tmp_path / "out"
-    rc = campaign.main(["--matrix", str(f), "--workers", "2", "--out", str(out), "--quiet"])
+    from rollwing_ros.ros.plumbing.graph import fresh_domain_id
+
+    lo = min(fresh_domain_id(), 200)
+    rc = campaign.main(
+        [
+            "--matrix",
+            str(f),
+            "--workers",
+            "2",
+            "--out",
+            str(out),
+            "--quiet",
+            "--domains",
+            f"{lo}-{lo + 2}",
+        ]
+    )
     assert rc == 1  # one run failed
     s = read(out)
     runs = {r["name"]: r for r in s["runs"]}
@@ -52,6 +68,10 @@ def test_runs_in_parallel_one_summary_and_a_failed_run_stops_nothing(tmp_path: P
     assert s["failed"] == ["broken"] and s["workers"] == 2
     for name in ("q0", "q1"):
         assert (out / name / "comparison.json").exists() and (out / f"{name}.log").exists()
+        # each run on a domain of --domains, in its bag's metadata
+        meta = yaml.safe_load((out / name / "metadata.yaml").read_text())
+        custom = meta["rosbag2_bagfile_information"]["custom_data"]
+        assert int(custom["rollwing.ros_domain_id"]) in range(lo, lo + 3), custom
     # Figs. 16 and 17 in the manner of the paper: the flexible run, and the rigid one
     assert (out / "fig16_flexible.png").stat().st_size > 10_000
     assert (out / "fig17_rigid.svg").exists()
@@ -98,6 +118,10 @@ def test_bad_input_exits_2_with_a_reason(tmp_path: Path, capsys: pytest.CaptureF
     assert campaign.main(["--workers", "0"]) == 2
     assert "--workers 0: between 1 and 64" in capsys.readouterr().err
     f = matrix(tmp_path)
+    assert campaign.main(["--matrix", str(f), "--domains", "5-3"]) == 2
+    assert "--domains='5-3': expected a range A-B" in capsys.readouterr().err
+    assert campaign.main(["--matrix", str(f), "--workers", "2", "--domains", "7-7"]) == 2
+    assert "domains 7-7: 1 for 2 runs at once" in capsys.readouterr().err
     rc = campaign.main(
         ["--matrix", str(f), "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path / "o")]
     )

@@ -10,8 +10,10 @@ task at a time (a run takes two cores: give workers one thread each). Bags stay 
 wrote them (the same --out path on the worker's machine); the results come back to the client,
 which writes the summary. A run that fails is reported with its cause; the others go on.
 
-Domains: run k of a campaign gets ROS domain 1 + (base + k) mod 100, ``base`` drawn once per
-campaign, so that concurrent runs of a campaign never share one (there are at most 100 runs);
+Domains: run k of a campaign gets ROS domain A + (base + k) mod (B - A + 1) of the range A-B
+(``--domains A-B``, else ROLLWING_DOMAINS, else 1-100), ``base`` drawn once per campaign, so that
+concurrent runs of a campaign never share one (the campaign refuses a range smaller than the runs
+it starts at once);
 discovery is limited to the local host (rollwing_ros.ros.plumbing.launch), so runs on different machines
 cannot meet either.
 """
@@ -45,9 +47,23 @@ def default_workers() -> int:
     return max(1, (os.cpu_count() or 2) // 2)
 
 
-def domains(n: int, base: int | None = None) -> list[int]:
-    base = random.randrange(100) if base is None else base
-    return [1 + (base + k) % 100 for k in range(n)]
+def domains(n: int, base: int | None = None, span: tuple[int, int] | None = None) -> list[int]:
+    """The ROS domains of ``n`` runs: consecutive ids of ``span`` (the campaign's ``--domains
+    A-B``, else ROLLWING_DOMAINS; default 1-100) from a random ``base``, wrapping (the module
+    docstring)."""
+    lo, hi = span or (1, 100)
+    size = hi - lo + 1
+    base = random.randrange(size) if base is None else base
+    return [lo + (base + k) % size for k in range(n)]
+
+
+def check_domains(span: tuple[int, int], at_once: int) -> None:
+    """ValueError unless the domain range ``span`` has a domain for each of ``at_once`` runs."""
+    if span[1] - span[0] + 1 < at_once:
+        raise ValueError(
+            f"domains {span[0]}-{span[1]}: {span[1] - span[0] + 1} for {at_once} runs at once "
+            "(each run needs a domain of its own)"
+        )
 
 
 def run_local(
@@ -56,12 +72,14 @@ def run_local(
     workers: int,
     timeout: float,
     show: Callable[[CampaignProgress, float], None] | None = None,
+    span: tuple[int, int] | None = None,
 ) -> list[dict[str, Any]]:
-    """Every run of ``matrix``, ``workers`` at a time; the results in the matrix's order."""
+    """Every run of ``matrix``, ``workers`` at a time, on domains of ``span``; the results in the
+    matrix's order."""
     runs = list(matrix.runs)
     progress = CampaignProgress([r.name for r in runs])
     results: dict[str, dict[str, Any]] = {}
-    doms = dict(zip((r.name for r in runs), domains(len(runs)), strict=True))
+    doms = dict(zip((r.name for r in runs), domains(len(runs), span=span), strict=True))
     with ThreadPoolExecutor(max_workers=max(1, len(runs))) as pool:
         pending: dict[Any, Run] = {}
         queue = list(runs)
@@ -99,6 +117,7 @@ def run_cluster(
     address: Any,
     timeout: float,
     show: Callable[[CampaignProgress, float], None] | None = None,
+    span: tuple[int, int] | None = None,
 ) -> list[dict[str, Any]]:
     """Every run of ``matrix`` as a task on the Dask cluster at ``address`` (a scheduler address
     such as ``tcp://host:8786``, or a cluster object)."""
@@ -118,7 +137,7 @@ def run_cluster(
     try:
         nworkers = max(1, len(client.scheduler_info().get("workers", {})))
         futures = {}
-        for r, dom in zip(runs, domains(len(runs)), strict=True):
+        for r, dom in zip(runs, domains(len(runs), span=span), strict=True):
             f = client.submit(
                 run_experiment,
                 r.name,

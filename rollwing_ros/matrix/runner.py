@@ -42,7 +42,7 @@ def run_experiment(
     log = out / f"{name}.log"
     bag = out / name
     env = dict(os.environ)
-    env["ROLLWING_DOMAIN_ID"] = str(domain)
+    env["ROS_DOMAIN_ID"] = str(domain)  # (the experiment honours it)
     cmd = [
         sys.executable,
         "-m",

@@ -17,7 +17,6 @@ fast twin must not grow).
 from __future__ import annotations
 
 import math
-import os
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -28,6 +27,7 @@ from std_srvs.srv import Trigger
 
 from rollwing_ros.rig.safety import STATE_NAMES
 from rollwing_ros.ros.plumbing import qos
+from rollwing_ros.ros.plumbing.domains import choose_domain
 from rollwing_ros.ros.plumbing.graph import Graph
 
 #: A held command is sent again this often (wall s); the twin's lease is 2 s by default.
@@ -45,11 +45,6 @@ class Hold:
     """How long to hold a command: ``seconds`` (0: send once and release; inf: until Ctrl-C)."""
 
     seconds: float
-
-
-def _domain() -> int:
-    raw = os.environ.get("ROS_DOMAIN_ID", "0")
-    return int(raw) if raw.isdigit() else 0
 
 
 def status_text(m: SafetyStatus) -> str:
@@ -80,7 +75,9 @@ class Operator:
     def __init__(self, name: str, domain_id: int | None = None, timeout: float = 10.0):
         self.name = name
         self.timeout = timeout
-        self.graph = Graph(_domain() if domain_id is None else domain_id)
+        if domain_id is None:
+            domain_id = choose_domain(None, private=False).id  # (ROS_DOMAIN_ID, else 0)
+        self.graph = Graph(domain_id)
         self._status, self._tunnel, self._wing = Latest(), Latest(), Latest()
         node = self.graph.node
         node.create_subscription(SafetyStatus, "/safety/status", self._status, qos.LATCHED)
@@ -99,7 +96,9 @@ class Operator:
 
     def latest_status(self) -> SafetyStatus:
         if not self.graph.spin_until(lambda: self.status is not None, self.timeout):
-            raise CommandFailed("no /safety/status: is the twin running on this domain?")
+            raise CommandFailed(
+                f"no /safety/status: is the twin running on ROS domain {self.graph.domain_id}?"
+            )
         assert self.status is not None
         return self.status
 
@@ -114,7 +113,9 @@ class Operator:
         try:
             resp = self.graph.call(ClaimControl, "/tunnel/claim", req, self.timeout)
         except TimeoutError as err:
-            raise CommandFailed(f"{err}: is the twin running on this domain?") from err
+            raise CommandFailed(
+                f"{err}: is the twin running on ROS domain {self.graph.domain_id}?"
+            ) from err
         if resp is None or not resp.success:
             raise CommandFailed(f"claim refused: {resp.message if resp else 'no answer'}")
         self.epoch = None if release else int(resp.epoch)
@@ -137,7 +138,9 @@ class Operator:
         try:
             resp = self.graph.call(Trigger, service, Trigger.Request(), self.timeout)
         except TimeoutError as err:
-            raise CommandFailed(f"{err}: is the twin running on this domain?") from err
+            raise CommandFailed(
+                f"{err}: is the twin running on ROS domain {self.graph.domain_id}?"
+            ) from err
         if resp is None or not resp.success:
             raise CommandFailed(resp.message if resp else f"no answer from {service}")
         return str(resp.message)

@@ -10,7 +10,7 @@ fails, the others are stopped and the failure is reported with its log.
 
 from __future__ import annotations
 
-import os
+import dataclasses
 import signal
 import time
 from collections.abc import Callable, Mapping
@@ -24,11 +24,12 @@ from rollwing_ros.analysis.preload import ANALYSIS, preload
 from rollwing_ros.config.params_file import read_params_file
 from rollwing_ros.ros.nodes import rig_params
 from rollwing_ros.ros.nodes.recorder import NODE_NAME as RECORDER
-from rollwing_ros.ros.nodes.recorder import recorded_count
 from rollwing_ros.ros.plumbing import qos
-from rollwing_ros.ros.plumbing.graph import Graph, fresh_domain_id
+from rollwing_ros.ros.plumbing.domains import choose_domain
+from rollwing_ros.ros.plumbing.graph import Graph
 from rollwing_ros.ros.plumbing.launch import NodeProcess, NodeSpec, parse_assignments, stop_together
-from rollwing_ros.ros.plumbing.recorded import subscribes
+from rollwing_ros.ros.plumbing.launch_file import LaunchDescription, launch_dir, load_launch
+from rollwing_ros.ros.plumbing.recorded import recorded_count, subscribes
 from rollwing_ros.ros.plumbing.security import require_security
 from rollwing_ros.ros.plumbing.supervision import supervised_env
 from rollwing_ros.sweep.plan import require_runnable, rig_limits
@@ -37,24 +38,87 @@ from rollwing_ros.sweep.progress import Progress
 
 #: Wall seconds the sweep may take to begin once everything is up (it starts in real time).
 SWEEP_START_TIMEOUT = 60.0
-#: The twin as a recorded tunnel test runs it: owning the clock (sim time), starting in real time,
-#: its sensor streams reliable so that the recorder loses nothing.
-TWIN_PARAMETERS: dict[str, Any] = {"own_clock": True, "time_scale": 1.0, "reliable_sensors": True}
-
-
 #: How long the twin may take to come up, s: the first start of a fresh install compiles the numba
 #: kernels (about 17 s on this machine, more when it is busy; later starts take about 2 s).
 TWIN_START_TIMEOUT = 120.0
 
 
+#: The experiment's graph, as a ROS 2 YAML launch file (``rollwing-launch experiment`` runs it too).
+EXPERIMENT_LAUNCH = launch_dir() / "experiment.launch.yaml"
+#: The launch file's node labels and what the experiment calls them (in the order they start).
+ROLES = {
+    "rollwing_sim": "sim node",
+    "rollwing_recorder": "recorder",
+    "rollwing_sweep": "sweep controller",
+    "rollwing_gearing": "gearing node",
+    "rollwing_bridge": "Foxglove bridge",
+}
+
+
+def experiment_launch(
+    profile_file: Path,
+    bag_dir: Path,
+    r30a_rate: float,
+    sim_params: Mapping[str, Any] | None = None,
+    gearing: Mapping[str, Any] | None = None,
+    live_port: int | None = None,
+) -> LaunchDescription:
+    """The experiment's launch file read with this run's arguments, and the overrides a launch
+    argument cannot carry (any sim-node parameter, any gearing parameter) put on its nodes."""
+    sim = dict(sim_params or {})
+    config = sim.pop("config", None)
+    gear = dict(gearing or {})
+    mode = gear.pop("mode", None)
+    arguments = {
+        # a user's file by its absolute path: the child's working directory may differ
+        "profile": str(profile_file.resolve()),
+        "bag": str(bag_dir),
+        "r30a_rate": repr(float(r30a_rate)),
+        "use_gearing": "true" if gearing is not None else "false",
+        "exit_when_done": "false",  # (run() stops the graph once the latched results are in)
+        "live": "true" if live_port is not None else "false",
+        **({"config": str(config)} if config else {}),
+        **({"gearing_mode": str(mode)} if mode else {}),
+        **({"live_port": str(live_port)} if live_port is not None else {}),
+    }
+    graph = load_launch(EXPERIMENT_LAUNCH, arguments)
+    for label, extra in (("rollwing_sim", sim), ("rollwing_gearing", gear)):
+        if extra and label in graph.labels():
+            node = graph.node(label)
+            merged = {**node.spec.parameters, **extra}
+            graph.nodes[graph.nodes.index(node)] = dataclasses.replace(
+                node, spec=dataclasses.replace(node.spec, parameters=merged)
+            )
+    return graph
+
+
+def require_free_port(port: int, host: str = "127.0.0.1") -> None:
+    """ValueError (one line) unless the bridge can serve on ``host:port``: checked before the run
+    starts, so that a busy port leaves no partial bag."""
+    import socket
+
+    if not 1 <= port <= 65535:
+        raise ValueError(f"--live {port}: a port is 1..65535")
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
+        try:
+            s.bind((host, port))
+        except OSError as err:
+            raise ValueError(
+                f"--live {port}: cannot serve Foxglove on {host}:{port} ({err.strerror}); "
+                "choose another port with --live PORT"
+            ) from None
+
+
 def twin(parameters: Mapping[str, Any] | None = None) -> NodeSpec:
-    """The sim node with TWIN_PARAMETERS, overridden by ``parameters``."""
-    return NodeSpec("rollwing_ros.sim_node", parameters={**TWIN_PARAMETERS, **(parameters or {})})
+    """The sim node as the experiment's launch file starts it (owning the clock, starting in real
+    time, its sensor streams reliable so that the recorder loses nothing), ``parameters`` on top."""
+    spec = load_launch(EXPERIMENT_LAUNCH).node("rollwing_sim").spec
+    return dataclasses.replace(spec, parameters={**spec.parameters, **(parameters or {})})
 
 
 def recorder(bag_dir: Path) -> NodeSpec:
-    """The recorder of every topic into ``bag_dir``."""
-    return NodeSpec("rollwing_ros.recorder", arguments=("--output", str(bag_dir)))
+    """The recorder of every topic into ``bag_dir``, as the experiment's launch file starts it."""
+    return load_launch(EXPERIMENT_LAUNCH, {"bag": str(bag_dir)}).node("rollwing_recorder").spec
 
 
 class ExperimentFailed(RuntimeError):
@@ -90,12 +154,17 @@ def run(
     sim_params: Mapping[str, Any] | None = None,
     gearing: Mapping[str, Any] | None = None,
     live_port: int | None = None,
+    domain: int | None = None,
 ) -> Path:
     """Run one profile; returns the bag directory.
 
-    ``sim_params`` override the sim node's parameters; ``gearing`` (the gearing node's
-    parameters) starts the gearing node, which then sets the surfaces; ``live_port`` starts the
-    Foxglove bridge on that port (rollwing_ros.ros.nodes.bridge) before the run, so a viewer can watch.
+    The graph is the launch file EXPERIMENT_LAUNCH (:func:`experiment_launch`); this function
+    starts its nodes in order and watches the run. ``sim_params`` override the sim node's
+    parameters; ``gearing`` (the gearing node's parameters) starts the gearing node, which then
+    sets the surfaces; ``live_port`` starts the Foxglove bridge on that port
+    (rollwing_ros.ros.nodes.bridge) before the run, so a viewer can watch. ``domain`` (``--domain``)
+    else ROS_DOMAIN_ID else a private one (rollwing_ros.ros.plumbing.domains), printed unless
+    ``quiet``.
     """
     from rollwing_msgs.msg import SweepResult, SweepStatus
 
@@ -109,59 +178,29 @@ def run(
     # SROS2 asked for: Fast DDS asked once here, before any process or bag (SecurityRefused is a
     # ValueError: one line, exit 2)
     require_security("experiment")
-    domain = int(os.environ.get("ROLLWING_DOMAIN_ID", 0)) or fresh_domain_id()
+    if live_port is not None:
+        require_free_port(live_port)
+    chosen = choose_domain(domain)
+    if not quiet:
+        print(f"experiment: {chosen.describe()}", flush=True)
+    graph = experiment_launch(profile_file, bag_dir, r30a_rate, sim_params, gearing, live_port)
     logs = bag_dir.parent / f".{bag_dir.name}_logs"
     logs.mkdir(parents=True, exist_ok=True)
-    sim = NodeProcess(
-        twin({"r30a.sample_rate": r30a_rate, **(sim_params or {})}),
-        domain_id=domain,
-        env=supervised_env(),
-        log_path=str(logs / "sim.log"),
-    )
-    rec = NodeProcess(
-        recorder(bag_dir),
-        domain_id=domain,
-        env=supervised_env(),
-        log_path=str(logs / "recorder.log"),
-    )
-    sweep = NodeProcess(
-        NodeSpec(
-            "rollwing_ros.sweep_node",
-            parameters={
-                # a user's file by its absolute path: the child's working directory may differ
-                "profile": str(profile_file.resolve()),
-                "wait_for_recorder": RECORDER,
-                **({"rig_config": config} if config else {}),
-            },
-        ),
-        domain_id=domain,
-        env=supervised_env(),
-        log_path=str(logs / "sweep.log"),
-    )
-    procs = {"sim node": sim, "recorder": rec, "sweep controller": sweep}
-    if gearing is not None:
-        procs["gearing node"] = NodeProcess(
-            NodeSpec(
-                "rollwing_ros.gearing_node",
-                parameters={"wait_for_recorder": RECORDER, **gearing},
-            ),
-            domain_id=domain,
-            env=supervised_env(),
-            log_path=str(logs / "gearing.log"),
-        )
+    procs: dict[str, NodeProcess] = {}
+    for label, role in ROLES.items():
+        if label in graph.labels():
+            procs[role] = NodeProcess(
+                graph.node(label).spec,
+                domain_id=chosen.id,
+                env=supervised_env(),
+                log_path=str(logs / f"{label.removeprefix('rollwing_')}.log"),
+            )
+    sim, rec, sweep = procs["sim node"], procs["recorder"], procs["sweep controller"]
+    domain_id = chosen.id
     if live_port is not None:
-        from rollwing_ros.ros.nodes.bridge import (  # (foxglove: only if asked)
-            bridge_spec,
-            layout_path,
-        )
+        from rollwing_ros.ros.nodes.bridge import layout_path  # (foxglove: only if asked)
 
         live_note = f"live: Foxglove on ws://127.0.0.1:{live_port} ({layout_path()})"
-        procs["Foxglove bridge"] = NodeProcess(
-            bridge_spec(port=live_port),
-            domain_id=domain,
-            env=supervised_env(),
-            log_path=str(logs / "bridge.log"),
-        )
 
     status: list[Any] = []
 
@@ -190,7 +229,7 @@ def run(
             procs["Foxglove bridge"].start()
             if not quiet:
                 print(live_note)
-        with Graph(domain) as g:
+        with Graph(domain_id) as g:
             # the client of the twin's parameters now: its discovery runs while the others start
             g.parameter_client("rollwing_sim")
             results = g.collect(SweepResult, "/sweep/result", qos.LATCHED)
@@ -339,4 +378,13 @@ def sim_parameters(assignments: list[str], params_file: Path | None) -> dict[str
     if params_file is not None:
         given = read_params_file(params_file)
         rig_params.check_overrides(given, str(params_file))
-    return {**given, **parse_assignments(assignments)}
+    assigned = parse_assignments(assignments)
+    # a mistyped name is refused here, before any process or bag (as the node would, later)
+    rig_params.check_overrides(assigned, "--sim-param")
+    return {**given, **assigned}
+
+
+def gearing_parameters(mode: str | None, assignments: list[str]) -> dict[str, Any] | None:
+    """The gearing node's parameters (``--gearing MODE``, ``--gearing-param NAME:=VALUE``), or
+    None when no mode is given (no gearing node)."""
+    return None if mode is None else {"mode": mode, **parse_assignments(assignments)}

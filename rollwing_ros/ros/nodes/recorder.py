@@ -51,6 +51,8 @@ from rollwing_ros.ros.plumbing.supervision import ParentWatch
 
 #: The recorder's node name (what a node's wait_for_recorder names).
 NODE_NAME = "rollwing_recorder"
+#: The metadata.yaml custom_data key of the ROS domain the bag was recorded on.
+DOMAIN_KEY = "rollwing.ros_domain_id"
 #: Not recorded unless asked for: ROS housekeeping, and flow-control credits (rollwing_ros.ros.plumbing.flow).
 EXCLUDED = {"/parameter_events", "/rosout", "/flow/credit"}
 
@@ -160,19 +162,6 @@ def counted_losses(infos: Any) -> int:
     return sum(t.lost for t in infos if t.publishers <= 1)
 
 
-def recorded_count(msg: DiagnosticArray, topic: str) -> int | None:
-    """From a /diagnostics message: how many messages of ``topic`` the recorder has in closed
-    chunks of its bag, or None if the message is not the recorder's or the topic is not (yet)
-    recorded."""
-    for st in msg.status:
-        if st.name != "rollwing_recorder":
-            continue
-        for kv in st.values:
-            if kv.key == f"received {topic}":
-                return int(kv.value)
-    return None
-
-
 #: When its supervisor is gone the recorder goes on until the topics fall quiet for LINGER_QUIET s
 #: (the twin running its tunnel down, rollwing_ros.ros.nodes.sim_node) or LINGER s have passed.
 LINGER = 1.6
@@ -224,6 +213,9 @@ def record(
         node.destroy_node()
         rclpy.try_shutdown()
         return 2
+    # the domain the bag was recorded on (rollwing_ros.ros.plumbing.domains), in its metadata
+    writer.custom[DOMAIN_KEY] = str(node.context.get_domain_id())
+    node.get_logger().info(f"recording {writer.dir} on ROS domain {node.context.get_domain_id()}")
     credit = CreditSender(node) if flow_control else None
     rec = Recorder(node, writer, topics, credit)
     pub_status = node.create_publisher(DiagnosticArray, "diagnostics", 10)

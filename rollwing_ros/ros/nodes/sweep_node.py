@@ -42,6 +42,7 @@ import time
 from typing import Any
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.clock import Clock, ClockType
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -66,7 +67,7 @@ from rollwing_ros.ros.plumbing.flow import CREDIT_PERIOD, CreditSender
 from rollwing_ros.ros.plumbing.inbox import Inbox, R30ASampler
 from rollwing_ros.ros.plumbing.node_cli import NodeCli
 from rollwing_ros.ros.plumbing.node_params import NodeParam, declare
-from rollwing_ros.ros.plumbing.recorded import recorder_matched, recorder_reads
+from rollwing_ros.ros.plumbing.recorded import recorded_count, recorder_matched, recorder_reads
 from rollwing_ros.ros.plumbing.runner import run_node
 from rollwing_ros.ros.plumbing.serve import serve_ready
 from rollwing_ros.ros.plumbing.supervision import ParentWatch
@@ -95,6 +96,8 @@ FAIL_MATCH_WAIT = 2.0
 #: Wall seconds of silence on /safety/status (the twin sends it on every change and at least
 #: once a second, also while it waits for a reader) after which the twin is taken for gone.
 TWIN_TIMEOUT = 5.0
+#: Wall seconds a sweep with exit_when_done waits for the recorder to report its result.
+RESULT_RECORDED_WAIT = 10.0
 #: Exit code of a sweep interrupted before its result (SIGINT/SIGTERM), as a shell's 128 + 2.
 INTERRUPTED = 130
 
@@ -144,6 +147,13 @@ PARAMS: tuple[NodeParam, ...] = (
         "and to the rig's topics we read (empty: no wait)",
     ),
     NodeParam(
+        "exit_when_done",
+        False,
+        "exit (code 0) once the result is out and, with wait_for_recorder, in the recorder's bag "
+        "(its /diagnostics say so, or RESULT_RECORDED_WAIT s have passed): a launch file ends "
+        "with the sweep (on_exit: shutdown)",
+    ),
+    NodeParam(
         "twin_timeout",
         TWIN_TIMEOUT,
         "fail when the twin's /safety/status (at least once a second) is silent this long",
@@ -175,6 +185,11 @@ class SweepNode(Node):
         self.profile: RampProfile = load_profile(source)
         require_runnable(self.profile, rig_limits(v["rig_config"]), source=source)
         self.recorder = str(v["wait_for_recorder"])
+        self.exit_when_done = bool(v["exit_when_done"])
+        self.done_wall: float | None = None  # (monotonic time the result went out)
+        self.result_recorded = False
+        if self.exit_when_done and self.recorder:
+            self.create_subscription(DiagnosticArray, "diagnostics", self._on_diagnostics, 10)
         self.twin_timeout = float(v["twin_timeout"])
         self.span = float(v["span"])
         judge_rate = v["judge_rate"]
@@ -258,7 +273,8 @@ class SweepNode(Node):
         emergency stop: it runs the tunnel down and ended the claim, and a command then would
         only be rejected), then exit 1."""
         self.failed = reason
-        self.get_logger().error(f"sweep failed: {reason}")
+        # (the last command it sent before it knew: any the rig rejects after are numbered so)
+        self.get_logger().error(f"sweep failed: {reason} (its last command: #{self.sequence})")
         if self.sweep.started and run_down:
             self.carry_out(SetAirspeed(0.0))
             self.carry_out(Claim(surfaces=self.profile.command_surfaces, release=True))
@@ -437,6 +453,25 @@ class SweepNode(Node):
         elif resp.success:
             self.epoch = int(resp.epoch)  # a status of another epoch: a stop voided the claim
 
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        """The recorder's status: whether /sweep/result is in its bag (exit_when_done)."""
+        n = recorded_count(msg, self.resolve_topic_name("sweep/result"))
+        self.result_recorded = self.result_recorded or (n is not None and n >= 1)
+
+    def finished(self) -> bool:
+        """exit_when_done, and the result is out (and recorded, or waited for long enough)."""
+        if not self.exit_when_done or self.done_wall is None:
+            return False
+        if not self.recorder or self.result_recorded:
+            return True
+        if time.monotonic() - self.done_wall > RESULT_RECORDED_WAIT:
+            self.get_logger().warning(
+                f"the recorder '{self.recorder}' did not report /sweep/result within "
+                f"{RESULT_RECORDED_WAIT:.0f} s: exiting anyway"
+            )
+            return True
+        return False
+
     def publish_result(self, done: Finished) -> None:
         s = done.summary
         r = SweepResult()
@@ -466,6 +501,7 @@ class SweepNode(Node):
             sp.stamp = to_time(p.stamp)
             r.points.append(sp)
         self.pub_result.publish(r)
+        self.done_wall = time.monotonic()
         self.get_logger().info(
             f"sweep done: start {s.start_speed:.2f} m/s, stop {s.stop_speed:.2f} m/s, reversal "
             f"{s.reversal_rising:.2f} (rising) / {s.reversal_falling:.2f} (falling) m/s, friction band "
@@ -513,6 +549,9 @@ def run(node: SweepNode, executor: SingleThreadedExecutor) -> None:
                 )
                 return
             node.check_twin()
+            if node.finished():
+                node.get_logger().info("the sweep is done (exit_when_done): exiting")
+                return
         time.sleep(POLL_PERIOD)
 
 

@@ -3,8 +3,6 @@ to watch and steer a run, and so do the tests and the benchmarks."""
 
 from __future__ import annotations
 
-import itertools
-import os
 import time
 from collections.abc import Callable
 from typing import Any
@@ -14,43 +12,14 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
 
 from rollwing_ros.ros.plumbing.discovery import rclpy_init
+from rollwing_ros.ros.plumbing.domains import (  # (where tests and benchmarks import them)
+    DEFAULT_DOMAINS,
+    DOMAINS_VARIABLE,
+    domain_range,
+    fresh_domain_id,
+)
 
-_counter = itertools.count()
-
-
-DOMAINS_VARIABLE = "ROLLWING_DOMAINS"
-"""Environment variable naming the ROS domain ids the project may pick from, as ``A-B``
-(inclusive; default 1-100), so that two suites or campaigns on one machine keep apart."""
-
-DEFAULT_DOMAINS = (1, 100)
-
-
-def domain_range(text: str | None = None) -> tuple[int, int]:
-    """The domain range ``A-B`` from ``text`` (default: the ROLLWING_DOMAINS variable, else 1-100).
-
-    Raises ValueError naming the variable for anything but two integers 0 <= A <= B <= 232 (the
-    ids Fast DDS maps to ports)."""
-    if text is None:
-        text = os.environ.get(DOMAINS_VARIABLE, "")
-    if not text.strip():
-        return DEFAULT_DOMAINS
-    parts = text.strip().split("-")
-    try:
-        lo, hi = (int(parts[0]), int(parts[-1])) if len(parts) in (1, 2) else (-1, -1)
-    except ValueError:
-        lo, hi = -1, -1
-    if not 0 <= lo <= hi <= 232:
-        raise ValueError(
-            f"{DOMAINS_VARIABLE}={text!r}: expected a range A-B of ROS domain ids, 0 <= A <= B <= 232"
-        )
-    return lo, hi
-
-
-def fresh_domain_id() -> int:
-    """A domain id for one test or run: unique within this process (until the range wraps), spread
-    by pid across processes, within ``domain_range()``."""
-    lo, hi = domain_range()
-    return lo + (os.getpid() * 7 + next(_counter)) % (hi - lo + 1)
+__all__ = ["DEFAULT_DOMAINS", "DOMAINS_VARIABLE", "Graph", "domain_range", "fresh_domain_id"]
 
 
 class Graph:

@@ -47,11 +47,14 @@ def ros_args(
     remappings: Mapping[str, str] | None = None,
     name: str | None = None,
     params_file: str | None = None,
+    namespace: str | None = None,
 ) -> list[str]:
     """The ``--ros-args ...`` part of a command line ([] when there is nothing to say)."""
     out: list[str] = []
     if name is not None:
         out += ["-r", f"__node:={name}"]
+    if namespace:
+        out += ["-r", f"__ns:=/{namespace.strip('/')}"]
     for src, dst in (remappings or {}).items():
         out += ["-r", f"{src}:={dst}"]
     if params_file is not None:
@@ -71,12 +74,15 @@ class NodeSpec:
     remappings: Mapping[str, str] = field(default_factory=dict)
     arguments: Sequence[str] = ()
     params_file: str | None = None
+    namespace: str | None = None
 
     def argv(self) -> list[str]:
         """The arguments after ``python -m module``."""
         return [
             *self.arguments,
-            *ros_args(self.parameters, self.remappings, self.name, self.params_file),
+            *ros_args(
+                self.parameters, self.remappings, self.name, self.params_file, self.namespace
+            ),
         ]
 
 
@@ -108,8 +114,14 @@ class NodeProcess:
     log_path: str | None = None
     proc: subprocess.Popen[bytes] | None = field(default=None, init=False)
 
-    def start(self) -> NodeProcess:
-        out = open(self.log_path, "wb") if self.log_path else subprocess.DEVNULL  # noqa: SIM115
+    def start(self, pipe: bool = False) -> NodeProcess:
+        """Start the process; its output goes to ``log_path``, or to ``proc.stdout`` (a pipe the
+        caller reads) with ``pipe``, or nowhere."""
+        out: Any = subprocess.DEVNULL
+        if pipe:
+            out = subprocess.PIPE
+        elif self.log_path:
+            out = open(self.log_path, "wb")  # noqa: SIM115
         self.proc = subprocess.Popen(
             [sys.executable, "-m", self.spec.module, *self.spec.argv()],
             env=ros_env(self.domain_id, self.env),

@@ -42,3 +42,16 @@ def recorder_reads(node: Any, topics: Iterable[str], recorder: str) -> bool:
         if node.count_publishers(topic) > 0 and not subscribes(node, topic, recorder):
             return False
     return True
+
+
+def recorded_count(msg: Any, topic: str, recorder: str = "rollwing_recorder") -> int | None:
+    """From a /diagnostics message (DiagnosticArray): how many messages of ``topic`` the recorder
+    has in closed chunks of its bag, or None if the message is not the recorder's or the topic is
+    not (yet) recorded."""
+    for st in msg.status:
+        if st.name != recorder:
+            continue
+        for kv in st.values:
+            if kv.key == f"received {topic}":
+                return int(kv.value)
+    return None

@@ -34,10 +34,19 @@ def run_experiment(tmp_path: Path, profile: str, name: str, *extra: str) -> int:
 
 
 def test_short_experiment_leaves_bag_and_comparison(tmp_path: Path) -> None:
-    rc = run_experiment(tmp_path, QUICK, "quick")
+    import yaml
+
+    from rollwing_ros.ros.nodes.recorder import DOMAIN_KEY
+    from rollwing_ros.ros.plumbing.graph import fresh_domain_id
+
+    domain = fresh_domain_id()
+    rc = run_experiment(tmp_path, QUICK, "quick", "--domain", str(domain))
     assert rc == 0
     bag = tmp_path / "quick"
     assert (bag / "metadata.yaml").exists() and (bag / "quick_0.mcap").exists()
+    # the domain it ran on (--domain) is in the bag's metadata
+    meta = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert meta["custom_data"][DOMAIN_KEY] == str(domain)
     res = json.loads((bag / "comparison.json").read_text())[0]
     assert res["recorded_result"]["profile"] == "quick"
     assert [p["stuck"] for p in res["points"]] == [True, False, False, False, False, True]
@@ -142,7 +151,7 @@ def test_a_recorder_stopped_from_outside_fails_the_run_by_its_cause(tmp_path: Pa
             "rollwing_ros.experiment",
             *("--profile", str(prof), "--bags", str(tmp_path), "--name", "half", "--quiet"),
         ],
-        env={**ros_env(), "ROLLWING_DOMAIN_ID": str(domain)},
+        env={**ros_env(), "ROS_DOMAIN_ID": str(domain)},
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,

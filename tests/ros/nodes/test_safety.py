@@ -376,7 +376,7 @@ def test_a_killed_experiment_leaves_no_process_and_the_tunnel_at_rest(tmp_path: 
             "killed",
             "--quiet",
         ],
-        env={**ros_env(), "ROLLWING_DOMAIN_ID": str(domain)},
+        env={**ros_env(), "ROS_DOMAIN_ID": str(domain)},
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
     )

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -240,7 +241,10 @@ def test_an_emergency_stop_fails_the_sweep_at_once_with_its_reason(tmp_path: Pat
         log = sweep.log()
         assert "sweep failed: emergency stop: emergency stop service (tunnel/estop)" in log, log
         assert "Traceback" not in log
-        assert m.commands_rejected == 0 and m.commands_dropped == 0, m
+        # nothing sent once it knew: a command rejected is one it sent before the stop's status
+        # reached it (on a loaded machine a keep-alive or two can cross the stop)
+        last = int(re.search(r"its last command: #(\d+)", log).group(1))  # type: ignore[union-attr]
+        assert m.commands_dropped == 0 and m.last_rejected_sequence <= last, (m, last)
     finally:
         sweep.stop()
         sim.stop()
