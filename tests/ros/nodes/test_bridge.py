@@ -30,7 +30,7 @@ from rollwing_ros.ros.plumbing.launch import NodeProcess, NodeSpec, ros_env
 
 pytestmark = pytest.mark.ros
 SUBPROTOCOL = "foxglove.sdk.v1"
-MESSAGE_DATA = 0x01
+MESSAGE_DATA, TIME = 0x01, 0x02
 
 
 def free_port() -> int:
@@ -60,6 +60,7 @@ class Viewer:
         self.server_info: dict[str, Any] = {}
         self.channels: dict[str, dict[str, Any]] = {}
         self.frames: list[tuple[int, int, bytes]] = []  # (subscription, log time, payload)
+        self.times: list[int] = []
 
     def pump(self, timeout: float) -> None:
         """Read what arrives within ``timeout`` s (at least one frame if any)."""
@@ -75,6 +76,9 @@ class Viewer:
 
     def take(self, msg: str | bytes) -> None:
         if isinstance(msg, bytes):
+            if msg[0] == TIME:  # the server's time (/clock, when the twin has its own)
+                self.times.append(struct.unpack_from("<Q", msg, 1)[0])
+                return
             assert msg[0] == MESSAGE_DATA, f"unexpected binary opcode {msg[0]}"
             sub, log_time = struct.unpack_from("<IQ", msg, 1)
             self.frames.append((sub, log_time, msg[13:]))
@@ -419,13 +423,15 @@ def test_experiment_live_serves_the_run_while_it_happens(tmp_path: Path) -> None
             viewer.subscribe(1, "/r30a")
             viewer.subscribe(2, "/sweep/status")
             viewer.subscribe(3, "/r30a/block")
+            viewer.subscribe(4, "/rig/description")  # latched: it once got nothing (issue 24)
 
-            def both_arrived() -> bool:
+            def all_arrived() -> bool:
                 viewer.pump(0.1)
                 r30a = len(viewer.payloads(1)) >= 10 or len(viewer.payloads(3)) >= 1
-                return r30a and len(viewer.payloads(2)) >= 1
+                return r30a and len(viewer.payloads(2)) >= 1 and len(viewer.payloads(4)) >= 1
 
-            wait_for(both_arrived, 120.0, "R30A samples and sweep status from the live run")
+            wait_for(all_arrived, 120.0, "R30A, sweep status and rig description, live")
+            assert viewer.times  # the twin's /clock as the server's time
         store = typestore_for(
             SimpleNamespace(
                 name="rollwing_msgs/msg/SweepStatus",

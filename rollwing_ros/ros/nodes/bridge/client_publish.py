@@ -136,6 +136,11 @@ class ClientPublish:
         msg.controller = c.name
         c.queued.append((topic, msg, time.monotonic()))
 
+    @property
+    def busy(self) -> bool:
+        """Commands wait (for a claim, or for their publisher to match)."""
+        return any(c.queued for c in self.controllers.values())
+
     # -- each pass of the ROS loop ------------------------------------------------------------
     def pump(self) -> None:
         self._watch_status()

@@ -9,6 +9,14 @@ faster than real time fills 50 s of plot in one wall second; on wall time it wou
 Without a ``/clock`` (the twin on wall time, another graph), the log time is the wall clock, as
 before. Until the first ``/clock`` value arrives the wall clock is used; the twin's sim time
 starts at 0, so a viewer that connects before the first tick may see a message or two far away.
+
+Why the newest ``/clock`` and not each message's own stamp: most messages are never
+deserialised (raw CDR, and not every type has a header), and one clock for every channel keeps
+the viewer's timeline, its playback position (the server's time) and the log times in step. The
+price: the twin publishes ``/clock`` at most 100 times a wall second, so at a speed-up of 300 a
+log time moves in 3 s steps. The shipped layout therefore plots against each message's header
+stamp (``timestampMethod: headerStamp``, exact sim time); receive-time plots are as fine as the
+clock.
 """
 
 from __future__ import annotations

@@ -211,7 +211,8 @@ class Bridge:
             self.control.pump()
         ticked = self.clock.take()
         if not self.topics.drain() and not ticked:
-            busy = self.topics.busy or self.calls.busy or self.clock.sub is not None
+            # (not /clock alone: idle, the server's time goes out at 20 Hz, costing the twin nothing)
+            busy = self.topics.busy or self.calls.busy or bool(self.control and self.control.busy)
             self.wake.wait(0.001 if busy else 0.05)
             self.wake.clear()
         if now >= self._next_report:
