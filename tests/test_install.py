@@ -93,12 +93,15 @@ def test_the_package_data_is_installed(installed: tuple[Installation, Path]) -> 
         "from rollwing_ros.calibration.speeds import PAPER_SPEEDS;"
         "print(PROFILE_DIR, layout_path().is_file(), load_config('numerical_study') is not None,"
         " PAPER_SPEEDS.is_file());"
-        "print(*shipped_profiles())"
+        "print(*shipped_profiles());"
+        "from rollwing_ros.ros.plumbing.launch_file import shipped_launch_files;"
+        "print(*shipped_launch_files())"
     )
     out = run([str(inst.venv / "bin" / "python"), "-c", code], inst, work, 120)
-    where, names = out.splitlines()[:2]
+    where, names, launch_files = out.splitlines()[:3]
     assert where.startswith(str(inst.venv)) and where.endswith(" True True True"), where
     assert {"r0_flexible", "r1_rigid", "r-1_flexible", "adaptive_max_roll"} <= set(names.split())
+    assert launch_files.split() == ["experiment", "two_twins"]
 
 
 def test_the_installed_main_job_and_compare(installed: tuple[Installation, Path]) -> None:
