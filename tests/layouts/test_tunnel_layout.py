@@ -211,9 +211,10 @@ def test_the_control_panels_name_real_services_and_a_command_topic() -> None:
 def test_time_plots_use_the_stamps_of_sim_time() -> None:
     """Plots against time use each message's header stamp (the twin's time, exact per message):
     the receive time is the newest /clock at reception, coarse when the twin runs fast."""
+    topics = published_topics()
     for key, c in layout()["configById"].items():
         if key.startswith("Plot!") and c["xAxisVal"] == "timestamp":
             for p in c["paths"]:
                 topic = p["value"].split(".", 1)[0]
                 assert p["timestampMethod"] == "headerStamp", (key, p["value"])
-                assert field_type(published_topics()[topic], "header.stamp.sec") == "int32"
+                assert field_type(topics[topic], "header.stamp.sec") == "int32"
