@@ -259,8 +259,16 @@ def test_a_refused_parameter_says_why_and_an_accepted_one_is_applied(rig: Rig) -
     assert name in why[0] and "40" in why[0], why
     (after,) = c.parameters({"op": "setParameters", "parameters": [{"name": name, "value": 35}]})
     assert after["value"] == 35.0
+    c.send({"op": "subscribeParameterUpdates", "parameterNames": [name]})
+
+    def updated() -> bool:  # changed by another (the node announces it on /parameter_events)
+        assert rig.graph.set_parameters("rollwing_sim", {"tunnel.max_speed": 34.0}) == []
+        c.pump(0.2)
+        return any(p["value"] == 34.0 for p in c.params.get("", []))
+
+    wait_for(updated, 20.0, "the update of a subscribed parameter")
     (bad,) = c.parameters({"op": "setParameters", "parameters": [{"name": name, "value": "fast"}]})
-    assert bad["value"] == 35.0 and wait_for(lambda: c.pump() or c.said("'fast'"), 10.0, "why")
+    assert bad["value"] == 34.0 and wait_for(lambda: c.pump() or c.said("'fast'"), 10.0, "why")
     c.ws.close()
 
 
@@ -428,3 +436,27 @@ def test_a_service_that_never_answers_or_a_bad_request_is_an_error_not_a_hang(ri
     garbage = c.call("/tunnel/claim", Trigger.Request())  # not a ClaimControl request
     assert isinstance(garbage, str) and "does not decode" in garbage, garbage
     c.ws.close()
+
+
+def test_the_sdk_still_logs_the_subscriptions_it_refuses() -> None:
+    """The answer to the Unknown channel ID race reads the SDK's log (bridge.topics): a server of
+    this SDK version, a subscription to a channel it does not have, and the id is caught."""
+    import threading
+
+    import foxglove
+
+    from rollwing_ros.ros.nodes.bridge.topics import RefusedSubscriptions
+
+    refused = RefusedSubscriptions(threading.Event())
+    refused.install()
+    server = foxglove.start_server(port=0, context=foxglove.Context())
+    try:
+        with connect(f"ws://127.0.0.1:{server.port}", subprotocols=[SUBPROTOCOL]) as ws:  # type: ignore[list-item]
+            ws.recv(timeout=10)  # serverInfo
+            ws.send(json.dumps({"op": "subscribe", "subscriptions": [{"id": 1, "channelId": 777}]}))
+            assert "Unknown channel ID: 777" in str(ws.recv(timeout=10))
+            assert wait_for(lambda: refused.wake.is_set(), 5.0, "the refusal in the log")
+            assert refused.take() == {777}
+    finally:
+        server.stop()
+        refused.remove()

@@ -95,12 +95,18 @@ class ClientPublish:
         self.server.publish_status(text, level, STATUS_ID)
 
     # -- the listener's events, run on the ROS thread -----------------------------------------
-    def advertised(self, client_id: int, channel_id: int, topic: str, encoding: str) -> None:
+    def advertised(
+        self, client_id: int, channel_id: int, topic: str, encoding: str, schema_name: str
+    ) -> None:
         if topic not in COMMANDS:
             self.tell(
                 f"client {client_id} may not publish on {topic}: a viewer publishes only "
                 f"{' and '.join(COMMANDS)}"
             )
+            return
+        want = f"rollwing_msgs/msg/{COMMANDS[topic][0].__name__}"
+        if schema_name not in (want, want.replace("/msg/", "/")):
+            self.tell(f"client {client_id}: {topic} carries {want}, not {schema_name!r}")
             return
         if encoding != "cdr":
             self.tell(f"client {client_id}: {topic} must be sent as cdr, not {encoding!r}")

@@ -8,6 +8,10 @@ value the node refuses is not set, the client gets the unchanged value back, and
 message (warning, id ``rollwing_bridge.parameters``) says which parameter and why, as
 foxglove_bridge does.
 
+A client that subscribes to parameters (the Parameters panel does) is sent their new values as
+the nodes announce them on ``/parameter_events``, whoever changed them: the bridge reads that
+topic only while some client subscribes to some parameter.
+
 The server calls ``on_get_parameters`` and ``on_set_parameters`` on its own thread and wants the
 values back: the calls are handed to the ROS thread (:class:`~.calls.RosCalls`), every node
 asked at once, and waited for together for at most ``timeout`` s; a node that does not answer in
@@ -16,6 +20,7 @@ time is left out of the answer (logged), it never holds the server up longer.
 
 from __future__ import annotations
 
+import threading
 import time
 from concurrent.futures import Future
 from typing import Any
@@ -23,8 +28,8 @@ from typing import Any
 import foxglove
 from foxglove.websocket import Parameter, ParameterType
 from rcl_interfaces.msg import Parameter as RosParameter
+from rcl_interfaces.msg import ParameterEvent, ParameterValue
 from rcl_interfaces.msg import ParameterType as T
-from rcl_interfaces.msg import ParameterValue
 from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters
 from rclpy.node import Node
 
@@ -123,6 +128,53 @@ class Parameters:
         self.log = node.get_logger()
         self.server: Any = None  # set once the server runs (for status messages)
         self.types: dict[str, int] = {}  # the ROS type of each parameter seen
+        self._subscribed: set[str] = set()  # parameter names clients subscribe to
+        self._lock = threading.Lock()
+        self._events: Any = None  # the /parameter_events subscription, while needed
+
+    # -- updates: /parameter_events to the subscribed clients -------------------------------
+    def subscribe(self, names: list[str], on: bool) -> None:
+        """Clients subscribed to (``on``) or unsubscribed from ``names`` (server thread)."""
+        with self._lock:
+            if on:
+                self._subscribed.update(names)
+            else:
+                self._subscribed.difference_update(names)
+
+    def pump(self) -> None:
+        """On the ROS thread: follow /parameter_events while wanted; publish what changed."""
+        with self._lock:
+            wanted = set(self._subscribed)
+        if not wanted:
+            if self._events is not None:
+                self.node.destroy_subscription(self._events)
+                self._events = None
+            return
+        if self._events is None:
+            self._events = self.node.create_subscription(
+                ParameterEvent, "/parameter_events", lambda _m: None, 1000
+            )
+            return
+        changed = []
+        while True:
+            got = self._events.handle.take_message(ParameterEvent, False)
+            if got is None:
+                break
+            event = got[0]
+            for p in [*event.new_parameters, *event.changed_parameters]:
+                full = f"{event.node}.{p.name}"
+                if full in wanted:
+                    self.types[full] = int(p.value.type)
+                    fox = to_foxglove(full, p.value)
+                    if fox is not None:
+                        changed.append(fox)
+        if changed and self.server is not None:
+            self.server.publish_parameter_values(changed)
+
+    def close(self) -> None:
+        if self._events is not None:
+            self.node.destroy_subscription(self._events)
+            self._events = None
 
     def nodes(self) -> list[str]:
         """The graph's nodes that serve parameters (on the ROS thread)."""

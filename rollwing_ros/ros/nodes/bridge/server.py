@@ -114,8 +114,9 @@ class Listener(ServerListener):
     def on_client_advertise(self, client: Client, channel: ClientChannel) -> None:
         control, calls = self.control, self.calls
         if control is not None and calls is not None:
-            cid, chan, topic, enc = int(client.id), int(channel.id), channel.topic, channel.encoding
-            calls.run(lambda: control.advertised(cid, chan, topic, enc))
+            cid, chan, topic = int(client.id), int(channel.id), channel.topic
+            enc, schema = channel.encoding, channel.schema_name
+            calls.run(lambda: control.advertised(cid, chan, topic, enc, schema))
 
     def on_client_unadvertise(self, client: Client, client_channel_id: int) -> None:
         control, calls = self.control, self.calls
@@ -141,10 +142,13 @@ class Listener(ServerListener):
         return self.parameters.set(list(parameters)) if self.parameters is not None else []
 
     def on_parameters_subscribe(self, param_names: list[str]) -> None:
-        return None
+        if self.parameters is not None:
+            self.parameters.subscribe(list(param_names), True)
+            self.wake.set()
 
     def on_parameters_unsubscribe(self, param_names: list[str]) -> None:
-        return None
+        if self.parameters is not None:
+            self.parameters.subscribe(list(param_names), False)
 
 
 class Bridge:
@@ -207,6 +211,7 @@ class Bridge:
         for subscribe, client, channel_id in self.listener.take():
             self.topics.request(subscribe, client, channel_id)
         self.calls.pump()
+        self.parameters.pump()
         if self.control is not None:
             self.control.pump()
         ticked = self.clock.take()
@@ -245,6 +250,7 @@ class Bridge:
                 self.calls.pump()
                 time.sleep(0.005)
         self.calls.close()
+        self.parameters.close()
         self.clock.close()
         self.topics.close()
         self.log.info(self.topics.summary())
