@@ -392,6 +392,11 @@ def serve(
         else "control off: viewers watch, call services and set parameters (--allow-control "
         "to let them command)"
     )
+    if allow_control and host not in ("127.0.0.1", "localhost", "::1"):
+        node.get_logger().warning(
+            f"--allow-control on {host}: anyone who reaches this port may command the tunnel "
+            "(the server has no authentication)"
+        )
     node.get_logger().info(
         f"serving the ROS graph on ws://{host}:{server.port} (Foxglove WebSocket: "
         f"{server.app_url()}); {control}; layout to import: {layout_path()}"
