@@ -11,6 +11,13 @@ per-sample /r30a R30AChannel messages instead (with the block topic's QoS), each
 sample's time, in stamp order, as a consumer of /r30a would see them live; --topics /r30a then
 takes the blocks too. Without it blocks replay as blocks.
 
+--namespace NS: every recorded topic goes out under the ROS namespace NS (/r30a as /NS/r30a,
+/tunnel/state as /NS/tunnel/state, the latched ones too with their QoS; the expanded samples as
+/NS/r30a), so that a recorded run can play the rig's part beside a live twin on the same domain.
+--topics takes the recorded names. The /clock of --clock stays /clock (as ros2 bag play's: a
+node with use_sim_time reads /clock whatever its namespace). A bad namespace: exit 2, nothing
+published; "/" is the recorded names. Services are not replayed (a bag holds topics only).
+
 Exit codes: 0 everything played; 1 something was skipped (or nothing could be played); 2 no such
 bag or a bad option. See rollwing_ros.ros.nodes.replayer.
 """
@@ -58,6 +65,13 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="publish /r30a/block blocks as per-sample /r30a messages, each at its sample's time",
     )
+    ap.add_argument(
+        "--namespace",
+        default="",
+        metavar="NS",
+        help="publish every recorded topic under this ROS namespace (/r30a as /NS/r30a); "
+        "the --clock /clock stays global",
+    )
     args, ros_args = ap.parse_known_args(argv if argv is not None else sys.argv[1:])
     return play(
         args.bag,
@@ -69,6 +83,7 @@ def main(argv: list[str] | None = None) -> int:
         args.wait_for_subscribers,
         ros_args,
         args.expand_blocks,
+        args.namespace,
     )
 
 

@@ -16,6 +16,16 @@ previous block, so the samples stay in stamp order. They are serialised a batch 
 (rollwing_ros.ros.plumbing.cdr_batch.R30ACdr, stamps kept to the nanosecond). Without it, blocks replay
 as blocks.
 
+With ``namespace`` (``--namespace NS``) every recorded topic goes out under the ROS namespace NS
+(:func:`namespaced`: /r30a as /NS/r30a, /tunnel/state as /NS/tunnel/state, /r30a/block as
+/NS/r30a/block, a recorded /clock as /NS/clock; the latched ones too, each with its recorded
+QoS), and so do the expanded samples (/NS/r30a), so that a recorded run can play the rig's part
+beside a live twin or another replay on the same domain; the replay's node is in NS too. The
+/clock of ``clock`` (``--clock``) stays global, as ``ros2 bag play`` publishes it: a node with
+use_sim_time reads /clock whatever its own namespace. ``topics`` takes the recorded names. A
+namespace that is not a valid ROS namespace is refused (one line, exit 2) before anything is
+published; "" or "/" is the recorded names. Services are not replayed: a bag holds topics only.
+
 A damaged, truncated or empty bag plays what is intact (rollwing_ros.bag.salvage): every file of a
 split bag, every chunk but the damaged ones. A topic recorded with another definition of its type
 than the installed one (other fields) is not played: its bytes would not decode; nor is a block
@@ -34,8 +44,10 @@ from typing import Any
 import numpy as np
 import rclpy
 from numpy.typing import NDArray
+from rclpy.exceptions import InvalidNamespaceException
 from rclpy.qos import QoSProfile
 from rclpy.signals import SignalHandlerOptions
+from rclpy.validate_namespace import validate_namespace
 from rollwing_msgs.msg import R30AChannel
 from rosgraph_msgs.msg import Clock
 
@@ -55,6 +67,30 @@ from rollwing_ros.ros.plumbing.security import check_security
 _EXPAND = object()
 #: The history depth of every publisher (of the expanded samples: this many blocks' samples).
 DEPTH = 1000
+
+
+def namespace_problem(namespace: str) -> str | None:
+    """Why ``namespace`` is not a ROS namespace to replay into (None: it is). A relative one
+    (``rig_a``) is taken from the root (``/rig_a``), as a node's namespace is; "" and "/" are
+    the root: the recorded names."""
+    if namespace in ("", "/"):
+        return None
+    try:
+        validate_namespace(namespace if namespace.startswith("/") else "/" + namespace)
+    except InvalidNamespaceException as err:
+        reason = str(err).splitlines()[0].removeprefix("Invalid namespace: ").rstrip(":")
+        return f"--namespace {namespace!r} is not a ROS namespace: {reason}"
+    return None
+
+
+def namespaced(topic: str, namespace: str) -> str:
+    """The recorded ``topic`` (absolute, as bags keep them) under ``namespace`` (valid by
+    :func:`namespace_problem`): ``namespaced("/r30a/block", "rig_a") == "/rig_a/r30a/block"``;
+    "" or "/" leaves it as it is."""
+    ns = namespace.strip("/")
+    if not ns:
+        return topic
+    return f"/{ns}/{topic.lstrip('/')}"
 
 
 def restored_qos(metadata: dict[str, str], depth: int = DEPTH) -> QoSProfile:
@@ -171,13 +207,20 @@ def play(
     wait_for_subscribers: float = 0.0,
     ros_args: list[str] | None = None,
     expand_blocks: bool = False,
+    namespace: str = "",
 ) -> int:
     """Publish ``bag`` back (see the module docstring); returns the exit code: 0 all played, 1
     something was skipped (damaged or truncated bytes, an unknown type, a block that does not
     decode: each said on stderr), 2 no bag or a bad option. ``expand_blocks``: /r30a/block as
-    per-sample /r30a; then ``topics`` holding /r30a selects the blocks too."""
+    per-sample /r30a; then ``topics`` holding /r30a selects the blocks too. ``namespace``:
+    every recorded topic under it (:func:`namespaced`; ``topics`` are the recorded names), the
+    /clock of ``clock`` global."""
     if not (rate > 0.0 and rate < float("inf")):
         print("replay: --rate must be a positive number", file=sys.stderr)
+        return 2
+    bad_namespace = namespace_problem(namespace)
+    if bad_namespace is not None:
+        print(f"replay: {bad_namespace}", file=sys.stderr)
         return 2
     try:
         mcap_files(bag)
@@ -197,7 +240,8 @@ def play(
     )
     if failed is not None:
         return failed
-    node = rclpy.create_node("rollwing_replay")
+    ns = namespace.strip("/")
+    node = rclpy.create_node("rollwing_replay", namespace=f"/{ns}" if ns else None)
     try:
         selected = set(topics or ())
         if expand_blocks and R30A in selected:
@@ -231,7 +275,9 @@ def play(
                     expanded.append(ch.metadata)
                     pubs[ch.topic] = _EXPAND
                     continue
-                pubs[ch.topic] = node.create_publisher(cls, ch.topic, restored_qos(ch.metadata))
+                pubs[ch.topic] = node.create_publisher(
+                    cls, namespaced(ch.topic, namespace), restored_qos(ch.metadata)
+                )
             for m in sc.messages:
                 pub = pubs.get(sc.channels[m.channel_id].topic)
                 if pub is _EXPAND:
@@ -245,7 +291,9 @@ def play(
                 skipped.append(samples.problem)
             # as much history as the block topic's, in samples
             depth = DEPTH * max(samples.largest, 1)
-            pub = node.create_publisher(R30AChannel, R30A, restored_qos(expanded[0], depth))
+            pub = node.create_publisher(
+                R30AChannel, namespaced(R30A, namespace), restored_qos(expanded[0], depth)
+            )
             pubs[R30A_BLOCK] = pub
             plan += samples.planned(pub)
         plan.sort(key=lambda p: p[:3])
