@@ -32,7 +32,7 @@ from rollwing_ros.ros.plumbing.launch import NodeProcess, NodeSpec
 pytestmark = pytest.mark.ros
 MESSAGE_DATA, TIME, SERVICE_RESPONSE = 0x01, 0x02, 0x03  # server -> client binary opcodes
 CLIENT_MESSAGE, SERVICE_REQUEST = 0x01, 0x02  # client -> server
-NO_DATA = {"/tunnel/command", "/surfaces/command"}  # advertised for the Publish panel
+NO_DATA = ("/tunnel/command", "/surfaces/command")  # advertised for the Publish panel
 SUBPROTOCOL = "foxglove.sdk.v1"
 
 
@@ -204,12 +204,19 @@ def rig(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Rig]:
         domain_id=domain,
         log_path=str(tmp / "sim.log"),
     )
+    twin_b = NodeProcess(  # a second twin, in a namespace (as the two_twins launch file runs)
+        NodeSpec("rollwing_ros.sim_node", namespace="twin_b"),
+        domain_id=domain,
+        log_path=str(tmp / "twin_b.log"),
+    )
     try:
         eager = connected(control, cport, eager=True)
         sim.start()
+        twin_b.start()
         with Graph(domain) as g:
             yield Rig(g, control, cport, watch, wport, eager, tmp)
     finally:
+        twin_b.stop()
         sim.stop()
         watch.stop()
         control.stop()
@@ -223,9 +230,15 @@ def test_a_client_that_subscribes_on_the_first_advertise_gets_every_channel(rig:
         topics = {ch["topic"]: cid for cid, ch in c.channels.items()}
         if not {"/rig/description", "/clock", "/safety/status", "/tunnel/state"} <= set(topics):
             return ["(not advertised yet)"]
-        r30a = {"/r30a", "/r30a/block"} & {t for t, i in topics.items() if c.data.get(i)}
-        quiet = [t for t, i in topics.items() if not c.data.get(i) and t not in NO_DATA]
-        return [t for t in quiet if not (r30a and t in ("/r30a", "/r30a/block"))]
+        quiet = [t for t, i in topics.items() if not c.data.get(i) and not t.endswith(NO_DATA)]
+
+        def r30a_elsewhere(t: str) -> bool:  # a twin sends /r30a or /r30a/block, not both
+            ns = t.removesuffix("/block").removesuffix("/r30a")
+            return t.endswith(("/r30a", "/r30a/block")) and any(
+                c.data.get(topics.get(f"{ns}{s}", -1)) for s in ("/r30a", "/r30a/block")
+            )
+
+        return [t for t in quiet if not r30a_elsewhere(t)]
 
     assert wait_for(lambda: not silent(), 40.0, f"data on every channel: {silent()}")
     assert not c.said("Unknown channel") or "advertised again" in rig.control.log()
@@ -335,6 +348,29 @@ def test_commands_only_with_allow_control_under_the_viewers_claim(rig: Rig) -> N
     assert wait_for(lambda: refused.pump() or refused.said("may not publish"), 10.0, "refusal")
     refused.ws.close()
     c.ws.close()  # its claim is released
+
+
+def test_a_twin_in_a_namespace_is_commanded_under_its_own_interlock(rig: Rig) -> None:
+    from rollwing_msgs.msg import SafetyStatus, TunnelCommand, TunnelState
+
+    c = connected(rig.control, rig.control_port)
+    c.subscribe(c.channel("/twin_b/tunnel/state"), c.channel("/twin_b/safety/status"))
+    advertise_command(c, "/twin_b/tunnel/command")
+    k = 0
+
+    def taken() -> bool:
+        nonlocal k
+        k += 1
+        if k % 10 == 1:
+            publish(c, TunnelCommand(airspeed_setpoint=5.0))
+        c.pump(0.05)
+        states = c.messages("/twin_b/tunnel/state", TunnelState)
+        return any(s.airspeed_setpoint == 5.0 for s in states)
+
+    wait_for(taken, 30.0, f"the command taken by twin_b\n{rig.control.log()}")
+    owners = {s.tunnel_owner for s in c.messages("/twin_b/safety/status", SafetyStatus)}
+    assert any(o.startswith("foxglove:") for o in owners), owners
+    c.ws.close()
 
 
 def test_the_estop_service_latches_and_a_command_after_it_is_refused(rig: Rig) -> None:

@@ -30,7 +30,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from rollwing_ros.ros.nodes.bridge.calls import RosCalls
-from rollwing_ros.ros.nodes.bridge.client_publish import COMMANDS, ClientPublish
+from rollwing_ros.ros.nodes.bridge.client_publish import ClientPublish, is_command_topic
 from rollwing_ros.ros.nodes.bridge.clock import SimClock
 from rollwing_ros.ros.nodes.bridge.parameters import Parameters
 from rollwing_ros.ros.nodes.bridge.services import Services
@@ -181,7 +181,7 @@ class Bridge:
             topics,
             queue,
             self.clock.now_ns,
-            always=tuple(COMMANDS) if allow_control else (),
+            always=is_command_topic if allow_control else (lambda _name: False),
         )
         self.services = Services(node, server, self.calls)
         self.parameters = Parameters(node, self.calls)

@@ -202,14 +202,14 @@ class Topics:
         topics: Sequence[str] | None,
         depth: int,
         log_time: Callable[[], int],
-        always: Sequence[str] = (),
+        always: Callable[[str], bool] = lambda _name: False,
     ) -> None:
         self.node = node
         self.context = context
         self.wanted = normalise_topics(topics)
         self.depth = depth
         self.log_time = log_time
-        self.always = set(always)  # advertised with subscribers only (the command topics)
+        self.always = always  # advertised with subscribers only too (the command topics)
         self.topics: dict[str, BridgedTopic] = {}
         self.by_channel: dict[int, BridgedTopic] = {}  # every id a topic ever had
         self.skipped: set[str] = set()
@@ -228,7 +228,7 @@ class Topics:
         for name, types in graph.items():
             if name in self.topics:
                 self.topics[name].publishers = self.node.count_publishers(name)
-            elif self.wants(name) and (self.node.count_publishers(name) > 0 or name in self.always):
+            elif self.wants(name) and (self.node.count_publishers(name) > 0 or self.always(name)):
                 self.advertise(name, types[0])
 
     def channel(self, name: str, type_name: str) -> foxglove.Channel:
