@@ -249,8 +249,8 @@ def test_recorder_reports_what_is_in_the_bag_on_diagnostics(tmp_path: Path) -> N
     from rclpy.qos import QoSProfile
     from std_msgs.msg import String
 
-    from rollwing_ros.ros.plumbing.recorded import recorded_count
     from rollwing_ros.ros.plumbing.qos import LATCHED
+    from rollwing_ros.ros.plumbing.recorded import recorded_count
 
     domain = fresh_domain_id()
     bag = tmp_path / "latched"
