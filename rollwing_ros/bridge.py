@@ -1,5 +1,6 @@
 """Serve the live ROS 2 graph to Foxglove: ``python -m rollwing_ros.bridge [--port 8765]
-[--host 127.0.0.1] [--topics /a /b ...] [--queue N] [--allow-control] [--ros-args ...]``.
+[--host 127.0.0.1] [--topics /a /b ...] [--queue N] [--allow-control] [--domain N]
+[--ros-args ...]``.
 
 Then, in Foxglove: Open connection -> Foxglove WebSocket -> ws://HOST:PORT, and import the layout
 rollwing_ros/layouts/tunnel.json (roll rate and airspeed against time, the hysteresis loop, twist
@@ -65,6 +66,7 @@ def main(argv: list[str] | None = None) -> int:
         "under a claim of its own, subject to the interlock (default: they watch, call services "
         "and set parameters only)",
     )
+    ap.add_argument("--domain", type=int, help="ROS domain (default ROS_DOMAIN_ID, else 0)")
     args = ap.parse_args(argv[:cut])
     return serve(
         args.port,
@@ -74,6 +76,7 @@ def main(argv: list[str] | None = None) -> int:
         argv[cut:],
         nice=args.nice,
         allow_control=args.allow_control,
+        domain=args.domain,
     )
 
 

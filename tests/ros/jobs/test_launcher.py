@@ -86,6 +86,30 @@ def test_the_experiment_refuses_a_bad_domain_or_parameter_before_anything_starts
     assert list(tmp_path.iterdir()) == []  # no bag, no logs
 
 
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["rollwing_ros.launcher", "two_twins"],
+        ["rollwing_ros.bridge"],
+        ["rollwing_ros.command", "status"],
+    ],
+)
+def test_every_command_refuses_a_bad_domain_in_one_line(command: list[str]) -> None:
+    for extra, env, message in (
+        (["--domain", "233"], {}, "--domain 233: a ROS domain id is an integer 0..232"),
+        ([], {"ROS_DOMAIN_ID": "-1"}, "ROS_DOMAIN_ID '-1': a ROS domain id is an integer"),
+    ):
+        proc = subprocess.run(
+            [sys.executable, "-m", command[0], *extra, *command[1:]],
+            env={**ros_env(), **env},
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert proc.returncode == 2, (command, proc.stderr)
+        assert message in proc.stderr and len(proc.stderr.strip().splitlines()) == 1, proc.stderr
+
+
 def test_a_busy_live_port_fails_the_experiment_before_it_starts(tmp_path: Path) -> None:
     with socket.socket() as busy:
         busy.bind(("127.0.0.1", 0))

@@ -36,6 +36,7 @@ from rollwing_ros.ros.nodes.bridge.parameters import Parameters
 from rollwing_ros.ros.nodes.bridge.services import Services
 from rollwing_ros.ros.nodes.bridge.topics import RefusedSubscriptions, Topics
 from rollwing_ros.ros.plumbing.discovery import rclpy_init
+from rollwing_ros.ros.plumbing.domains import choose_domain
 from rollwing_ros.ros.plumbing.launch import NodeSpec
 from rollwing_ros.ros.plumbing.security import check_security
 from rollwing_ros.ros.plumbing.supervision import ParentWatch
@@ -305,14 +306,16 @@ def start_server(
     return server, context, listener
 
 
-def ros_node(ros_args: Sequence[str] | None) -> Node:
-    """The bridge's node in a context of its own: no rosout, no parameter services of its own.
-    Raises RCLError or NameValidationException for bad ROS arguments."""
+def ros_node(ros_args: Sequence[str] | None, domain_id: int | None = None) -> Node:
+    """The bridge's node in a context of its own (on ``domain_id``, default ROS_DOMAIN_ID): no
+    rosout, no parameter services of its own. Raises RCLError or NameValidationException for
+    bad ROS arguments."""
     context = rclpy.Context()
     rclpy_init(
         args=[NAME, *(ros_args or [])],
         context=context,
         signal_handler_options=SignalHandlerOptions.NO,
+        **({} if domain_id is None else {"domain_id": domain_id}),
     )
     try:
         return rclpy.create_node(
@@ -355,6 +358,7 @@ def serve(
     stop_event: StopFlag | None = None,
     nice: int = 0,
     allow_control: bool = False,
+    domain: int | None = None,
 ) -> int:
     """Serve the graph on ws://host:port until SIGINT/SIGTERM or ``stop_event``; the exit code.
 
@@ -364,10 +368,15 @@ def serve(
     WebSocket server, sender), so that on a busy machine the twin gets the CPU first and the
     bridge drops (counted) instead (the command's default is 10). ``allow_control`` offers
     clientPublish: the viewers' tunnel and surface commands, under claims (client_publish).
+    ``domain`` (``--domain``) overrides ROS_DOMAIN_ID (rollwing_ros.ros.plumbing.domains).
     """
     problem = check_options(port, queue, nice)
     if problem is not None:
         return _error(problem)
+    try:
+        chosen = choose_domain(domain, private=False)
+    except ValueError as err:
+        return _error(str(err))
     if nice:
         os.nice(nice)
     refused_security = check_security(NAME)
@@ -379,7 +388,7 @@ def serve(
     except RuntimeError as err:
         return _error(f"cannot serve on {host}:{port}: {str(err).removeprefix('FoxgloveError: ')}")
     try:
-        node = ros_node(ros_args)
+        node = ros_node(ros_args, chosen.id)
     except (RCLError, NameValidationException, ValueError) as err:
         server.stop()
         return _error(f"bad ROS arguments: {str(err).splitlines()[0]}")
@@ -398,8 +407,8 @@ def serve(
             "(the server has no authentication)"
         )
     node.get_logger().info(
-        f"serving the ROS graph on ws://{host}:{server.port} (Foxglove WebSocket: "
-        f"{server.app_url()}); {control}; layout to import: {layout_path()}"
+        f"serving the ROS graph of {chosen.describe()} on ws://{host}:{server.port} (Foxglove "
+        f"WebSocket: {server.app_url()}); {control}; layout to import: {layout_path()}"
     )
     try:
         bridge.run(_stopper(stop_event, signals, node))
