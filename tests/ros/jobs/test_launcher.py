@@ -202,3 +202,70 @@ def test_the_experiment_file_runs_a_sweep_to_its_end(tmp_path: Path) -> None:
     assert meta["custom_data"]["rollwing.ros_domain_id"] == str(domain)
     result = read_bag(bag, ["/sweep/result"]).topic("/sweep/result")
     assert result and len(result[-1][1].points) == 4
+
+
+def test_the_experiment_and_a_bridge_on_ros_domain_id_find_each_other(tmp_path: Path) -> None:
+    """rollwing-experiment and rollwing-bridge started apart, ROS_DOMAIN_ID their only domain
+    setting: the experiment says the domain, the bridge advertises the run's topics, and the
+    bag records the domain."""
+    from websockets.sync.client import connect
+
+    prof = tmp_path / "quick.yaml"
+    prof.write_text(QUICK)
+    domain, port = fresh_domain_id(), free_port()
+    env = {**ros_env(), "ROS_DOMAIN_ID": str(domain)}
+    env.pop("ROLLWING_DOMAINS", None)
+    bridge = subprocess.Popen(
+        [sys.executable, "-m", "rollwing_ros.bridge", "--port", str(port)],
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    exp = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "rollwing_ros.experiment",
+            "--profile",
+            str(prof),
+            "--bags",
+            str(tmp_path),
+            "--name",
+            "run",
+        ],
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+    )
+    try:
+        advertised: set[str] = set()
+        deadline = time.monotonic() + 90.0
+        ws = None
+        while ws is None and time.monotonic() < deadline:
+            try:
+                ws = connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1"])  # type: ignore[list-item]
+            except OSError:
+                time.sleep(0.2)
+        assert ws is not None, "the bridge did not listen"
+        with ws:
+            wanted = {"/sweep/status", "/r30a/block", "/tunnel/state"}
+            while not wanted <= advertised and time.monotonic() < deadline:
+                try:
+                    msg = ws.recv(timeout=0.5)
+                except TimeoutError:
+                    continue
+                if isinstance(msg, str) and json.loads(msg)["op"] == "advertise":
+                    advertised |= {c["topic"] for c in json.loads(msg)["channels"]}
+        assert wanted <= advertised, advertised
+        out, _ = exp.communicate(timeout=120)
+    finally:
+        exp.kill()
+        bridge.send_signal(signal.SIGINT)
+        bridge.wait(timeout=30)
+    assert exp.returncode == 0, out
+    assert f"experiment: ROS domain {domain} (ROS_DOMAIN_ID)" in out
+    meta = yaml.safe_load((tmp_path / "run" / "metadata.yaml").read_text())
+    assert meta["rosbag2_bagfile_information"]["custom_data"]["rollwing.ros_domain_id"] == str(
+        domain
+    )
