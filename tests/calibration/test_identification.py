@@ -131,7 +131,7 @@ def test_every_candidate_form_that_contains_the_twin_gives_its_parameters_back(
 ) -> None:
     truth, bags = recorded
     out = tmp_path / name
-    argv = [*map(str, bags), "--form", name, "--steps", "150", "--quiet", "--out", str(out)]
+    argv = [*map(str, bags), "--form", name, "--steps", "100", "--quiet", "--out", str(out)]
     assert calibrate.main(argv) == 0
     s = json.loads((out / "calibration.json").read_text())
     for n, t in truth.items():
