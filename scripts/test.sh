@@ -8,4 +8,4 @@ py="$repo/.venv/bin/python"
 "$py" -m ruff check rollwing_ros tests scripts
 "$py" -m ruff format --check rollwing_ros tests scripts
 "$py" -m mypy rollwing_ros
-"$py" -m pytest -q "$@"
+"$py" -m pytest -q --durations=25 "$@"
