@@ -181,10 +181,17 @@ def test_a_form_ties_sliding_to_breakaway(start) -> None:
 
 
 def test_every_form_cross_validates_on_the_papers_speeds(model, start) -> None:
-    """Every fold of every form fits and predicts without an error (least squares; the
-    posterior is the reproduction's): a form's additions that the data tie together are held,
-    not a crash. Each fold's score is a finite number."""
+    """Every form fits and predicts on a fold without an error (least squares; the posterior
+    is the reproduction's, whose table runs every fold of every form): a form's additions that
+    the data tie together are held, not a crash; its score is a finite number. The folds turn
+    with the forms, so that each fold (the three leave-one-run-out and the r = 0-only) is run by
+    several forms (every fold of every form took 33 s; the CI is near its limit)."""
     runs = read_speeds(PAPER_SPEEDS)
-    for f in FORMS.values():
-        for result in cv.cross_validate(model, runs, start, f):
-            assert math.isfinite(result.rms), (f.name, result.fold.name)
+    folds = cv.folds(runs)
+    seen = set()
+    for i, f in enumerate(FORMS.values()):
+        fold = folds[i % len(folds)]
+        result = cv.run_fold(model, runs, start, f, fold)
+        assert math.isfinite(result.rms), (f.name, fold.name)
+        seen.add(fold.name)
+    assert seen == {fold.name for fold in folds}
