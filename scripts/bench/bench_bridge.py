@@ -59,6 +59,10 @@ TWIN = {
     "tunnel.max_rate": 20.0,
     "tunnel.time_constant": 0.1,
     "safety.command_timeout": 0.0,
+    # per-sample /r30a at any speed: the heaviest stream a viewer can ask the bridge for (one
+    # message a sample). Unpaced the twin sends /r30a/block by default (r30a_stream auto), and
+    # the clients on /r30a then measured nothing (0 messages taken)
+    "r30a_stream": "samples",
 }
 NONE, PLAIN = "no subscriber", "ROS subscriber"
 IDLE, FAST, SLOW = "bridge, no client", "bridge, fast client", "bridge, slow client"
