@@ -47,7 +47,7 @@ from typing import Any
 
 import yaml
 
-from rollwing_ros.ros.plumbing.launch import NodeSpec
+from rollwing_ros.ros.plumbing.launch import NodeSpec, parse_assignments
 
 PACKAGE = "rollwing_ros"
 
@@ -338,14 +338,12 @@ def _join(outer: str, inner: str) -> str:
 
 
 def parse_launch_arguments(items: list[str]) -> dict[str, str]:
-    """``name:=value`` items of a launch command line; LaunchFileError for anything else."""
-    out = {}
-    for item in items:
-        name, sep, value = item.partition(":=")
-        if not sep or not name:
-            raise LaunchFileError(f"{item!r}: launch arguments are NAME:=VALUE")
-        out[name] = value
-    return out
+    """``name:=value`` items of a launch command line (launch.parse_assignments); LaunchFileError
+    for anything else."""
+    try:
+        return parse_assignments(items)
+    except ValueError as err:
+        raise LaunchFileError(f"{err} (launch arguments are NAME:=VALUE)") from None
 
 
 def _document(path: Path) -> list[Any]:

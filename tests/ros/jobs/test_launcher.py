@@ -3,17 +3,16 @@ client), and the domain every command picks (rollwing_ros.ros.plumbing.domains).
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import socket
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 import yaml
+from ws_client import advertised_topics, free_port
 
 from rollwing_ros.ros.plumbing.domains import choose_domain
 from rollwing_ros.ros.plumbing.graph import Graph, fresh_domain_id
@@ -30,12 +29,6 @@ up: [8.0, 11.0]
 down: [6.0, 4.0]
 settle: {tolerance: 0.02, window: 1.0, dwell: 1.0, max_wait: 20.0, speed_tolerance: 0.05}
 """
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def launcher(*args: str, domain: int) -> subprocess.Popen[str]:
@@ -139,7 +132,6 @@ def test_two_twins_in_two_namespaces_beside_one_bridge_on_ros_domain_id() -> Non
     """The two-twin file: each twin answers under its namespace on the domain ROS_DOMAIN_ID
     names (nothing else set), the bridge on that domain advertises both, Ctrl-C stops all."""
     from std_srvs.srv import Trigger
-    from websockets.sync.client import connect
 
     domain, port = fresh_domain_id(), free_port()
     launch = launcher("two_twins", f"port:={port}", domain=domain)
@@ -149,23 +141,7 @@ def test_two_twins_in_two_namespaces_beside_one_bridge_on_ros_domain_id() -> Non
                 res = g.call(Trigger, f"/{ns}/sim/reset", Trigger.Request(), timeout=60.0)
                 assert res is not None and res.success, (ns, res)
             wanted = {"/twin_a/r30a", "/twin_b/r30a", "/twin_a/safety/status"}
-            advertised: set[str] = set()
-            deadline = time.monotonic() + 30.0
-            ws = None
-            while ws is None and time.monotonic() < deadline:
-                try:
-                    ws = connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1"])  # type: ignore[list-item]
-                except OSError:
-                    time.sleep(0.2)
-            assert ws is not None, "the bridge did not listen"
-            with ws:
-                while not wanted <= advertised and time.monotonic() < deadline:
-                    try:
-                        msg = ws.recv(timeout=0.5)
-                    except TimeoutError:
-                        continue
-                    if isinstance(msg, str) and json.loads(msg)["op"] == "advertise":
-                        advertised |= {c["topic"] for c in json.loads(msg)["channels"]}
+            advertised = advertised_topics(port, wanted, 30.0)
             assert wanted <= advertised, advertised
         children = supervised_processes(launch.pid)
         assert len(children) == 3, children
@@ -208,7 +184,6 @@ def test_the_experiment_and_a_bridge_on_ros_domain_id_find_each_other(tmp_path: 
     """rollwing-experiment and rollwing-bridge started apart, ROS_DOMAIN_ID their only domain
     setting: the experiment says the domain, the bridge advertises the run's topics, and the
     bag records the domain."""
-    from websockets.sync.client import connect
 
     prof = tmp_path / "quick.yaml"
     prof.write_text(QUICK)
@@ -239,24 +214,8 @@ def test_the_experiment_and_a_bridge_on_ros_domain_id_find_each_other(tmp_path: 
         text=True,
     )
     try:
-        advertised: set[str] = set()
-        deadline = time.monotonic() + 90.0
-        ws = None
-        while ws is None and time.monotonic() < deadline:
-            try:
-                ws = connect(f"ws://127.0.0.1:{port}", subprotocols=["foxglove.sdk.v1"])  # type: ignore[list-item]
-            except OSError:
-                time.sleep(0.2)
-        assert ws is not None, "the bridge did not listen"
-        with ws:
-            wanted = {"/sweep/status", "/r30a/block", "/tunnel/state"}
-            while not wanted <= advertised and time.monotonic() < deadline:
-                try:
-                    msg = ws.recv(timeout=0.5)
-                except TimeoutError:
-                    continue
-                if isinstance(msg, str) and json.loads(msg)["op"] == "advertise":
-                    advertised |= {c["topic"] for c in json.loads(msg)["channels"]}
+        wanted = {"/sweep/status", "/r30a/block", "/tunnel/state"}
+        advertised = advertised_topics(port, wanted, 90.0)
         assert wanted <= advertised, advertised
         out, _ = exp.communicate(timeout=120)
     finally:

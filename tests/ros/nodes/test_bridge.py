@@ -12,7 +12,7 @@ import struct
 import subprocess
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from types import SimpleNamespace
@@ -21,6 +21,7 @@ from typing import Any
 import pytest
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
 from websockets.sync.client import ClientConnection, connect
+from ws_client import SUBPROTOCOL, free_port, wait_for
 
 from rollwing_ros.bag.reader import typestore_for
 from rollwing_ros.ros.nodes.bridge import DropQueue, bridge_spec
@@ -29,27 +30,7 @@ from rollwing_ros.ros.plumbing.graph import Graph, fresh_domain_id
 from rollwing_ros.ros.plumbing.launch import NodeProcess, NodeSpec, ros_env
 
 pytestmark = pytest.mark.ros
-SUBPROTOCOL = "foxglove.sdk.v1"
 MESSAGE_DATA, TIME = 0x01, 0x02
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def wait_for(predicate: Callable[[], Any], timeout: float, what: str) -> Any:
-    """Poll ``predicate`` until it returns something true; fail with ``what`` after ``timeout``."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        got = predicate()
-        if got:
-            return got
-        time.sleep(0.05)
-    got = predicate()
-    assert got, f"timed out after {timeout} s waiting for {what}"
-    return got
 
 
 class Viewer:

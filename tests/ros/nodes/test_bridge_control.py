@@ -13,17 +13,17 @@ import dataclasses
 import hashlib
 import json
 import shutil
-import socket
 import struct
 import subprocess
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 import pytest
 from rclpy.serialization import deserialize_message, serialize_message
 from websockets.sync.client import ClientConnection, connect
+from ws_client import SUBPROTOCOL, free_port, wait_for
 
 from rollwing_ros.ros.nodes.bridge import bridge_spec
 from rollwing_ros.ros.plumbing.graph import Graph, fresh_domain_id
@@ -33,26 +33,6 @@ pytestmark = pytest.mark.ros
 MESSAGE_DATA, TIME, SERVICE_RESPONSE = 0x01, 0x02, 0x03  # server -> client binary opcodes
 CLIENT_MESSAGE, SERVICE_REQUEST = 0x01, 0x02  # client -> server
 NO_DATA = ("/tunnel/command", "/surfaces/command")  # advertised for the Publish panel
-SUBPROTOCOL = "foxglove.sdk.v1"
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def wait_for(predicate: Callable[[], Any], timeout: float, what: str) -> Any:
-    """Poll ``predicate`` until it returns something true; fail with ``what`` after ``timeout``."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        got = predicate()
-        if got:
-            return got
-        time.sleep(0.02)
-    got = predicate()
-    assert got, f"timed out after {timeout} s waiting for {what}"
-    return got
 
 
 class Client:
