@@ -293,3 +293,36 @@ def test_a_sweep_interrupted_mid_run_exits_130(tmp_path: Path) -> None:
     finally:
         sweep.stop()
         sim.stop()
+
+
+def test_exit_when_done_waits_for_the_recorder_then_gives_up_after_its_limit(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The rule of SweepNode.finished (no graph: the rule alone; the launcher's test runs it over
+    real processes): not before the result, not while the recorder has not reported it, at once
+    once it has, and after RESULT_RECORDED_WAIT s without a report, with a warning."""
+    import time
+    from types import SimpleNamespace
+
+    from rollwing_ros.ros.nodes import sweep_node
+
+    warnings: list[str] = []
+    logger = SimpleNamespace(warning=warnings.append)
+    node = SimpleNamespace(
+        exit_when_done=True,
+        done_wall=None,
+        recorder="rollwing_recorder",
+        result_recorded=False,
+        get_logger=lambda: logger,
+    )
+    finished = sweep_node.SweepNode.finished
+    assert not finished(node)  # no result yet
+    node.done_wall = time.monotonic()
+    assert not finished(node)  # the recorder has not said it has the result
+    node.result_recorded = True
+    assert finished(node) and not warnings
+    node.result_recorded = False
+    monkeypatch.setattr(sweep_node, "RESULT_RECORDED_WAIT", 0.0)
+    assert finished(node) and "did not report /sweep/result" in warnings[-1]
+    node.exit_when_done = False
+    assert not finished(node)  # (the default: the sweep stays until stopped)
