@@ -67,11 +67,11 @@ def _split(type_name: str) -> tuple[str, str, str]:
     raise DefinitionError(f"not a ROS type name: {type_name}")
 
 
-def dependencies(type_name: str) -> list[str]:
-    """The non-primitive field types of a message, as pkg/Type."""
-    pkg, _, _ = _split(type_name)
+def field_types(pkg: str, text: str) -> list[str]:
+    """The non-primitive field types of a definition's text (a .msg, or one part of a .srv), as
+    pkg/Type, ``pkg`` the package its bare type names belong to."""
     out = []
-    for line in msg_text(type_name).splitlines():
+    for line in text.splitlines():
         line = line.split("#", 1)[0].strip()
         if not line or "=" in line.split()[1 if len(line.split()) > 1 else 0]:
             continue
@@ -89,22 +89,33 @@ def dependencies(type_name: str) -> list[str]:
     return out
 
 
-def full_definition(type_name: str) -> str:
-    """The message's text followed by each dependency (depth first, once), rosbag2 style."""
+def dependencies(type_name: str) -> list[str]:
+    """The non-primitive field types of a message, as pkg/Type."""
+    return field_types(_split(type_name)[0], msg_text(type_name))
+
+
+def definition_of(pkg: str, text: str) -> str:
+    """``text`` (of package ``pkg``) followed by each message it uses (depth first, once),
+    rosbag2 style: a message's full definition, or a service request's or response's."""
     seen: list[str] = []
 
-    def walk(t: str) -> None:
-        for dep in dependencies(t):
+    def walk(deps: list[str]) -> None:
+        for dep in deps:
             key = "/".join(_split(dep)[::2])
             if key not in seen:
                 seen.append(key)
-                walk(dep)
+                walk(dependencies(dep))
 
-    walk(type_name)
-    parts = [msg_text(type_name).rstrip("\n")]
+    walk(field_types(pkg, text))
+    parts = [text.rstrip("\n")]
     for dep in seen:
         parts.append(f"{SEPARATOR}\nMSG: {dep}\n{msg_text(dep).rstrip(chr(10))}")
     return "\n".join(parts) + "\n"
+
+
+def full_definition(type_name: str) -> str:
+    """The message's text followed by each dependency (depth first, once), rosbag2 style."""
+    return definition_of(_split(type_name)[0], msg_text(type_name))
 
 
 def layout(text: str) -> list[str]:

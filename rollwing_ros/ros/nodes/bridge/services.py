@@ -23,13 +23,7 @@ from foxglove.websocket import MessageSchema, Service, ServiceRequest, ServiceSc
 from rclpy.node import Node
 from rclpy.serialization import deserialize_message, serialize_message
 
-from rollwing_ros.interfaces.definitions import (
-    PRIMITIVES,
-    SEPARATOR,
-    DefinitionError,
-    full_definition,
-    share_dirs,
-)
+from rollwing_ros.interfaces.definitions import DefinitionError, definition_of, share_dirs
 from rollwing_ros.interfaces.types import message_class
 from rollwing_ros.ros.nodes.bridge.calls import CALL_TIMEOUT, RosCalls
 
@@ -50,35 +44,6 @@ def srv_text(type_name: str) -> tuple[str, str]:
     raise DefinitionError(f"no definition of {type_name}")
 
 
-def part_definition(pkg: str, text: str) -> str:
-    """A request or response text followed by the full definition of every message it uses."""
-    deps: list[str] = []
-    for line in text.splitlines():
-        tokens = line.split("#", 1)[0].split()
-        if len(tokens) < 2 or "=" in tokens[1] or (len(tokens) > 2 and tokens[2].startswith("=")):
-            continue  # blank, comment or constant
-        base = tokens[0].split("[", 1)[0].split("<=", 1)[0]
-        if base in PRIMITIVES:
-            continue
-        if base == "Header":
-            base = "std_msgs/Header"
-        elif "/" not in base:
-            base = f"{pkg}/{base}"
-        if base not in deps:
-            deps.append(base)
-    parts = [text.rstrip("\n")]
-    seen: set[str] = set()
-    for dep in deps:
-        # the dependency's own full definition is it and its dependencies, separated alike
-        for section in full_definition(dep).split(f"{SEPARATOR}\n"):
-            body = section.rstrip("\n")
-            name = body.splitlines()[0][5:] if body.startswith("MSG: ") else dep
-            if name not in seen:
-                seen.add(name)
-                parts.append(body if body.startswith("MSG: ") else f"MSG: {dep}\n{body}")
-    return f"\n{SEPARATOR}\n".join(parts) + "\n"
-
-
 def service_schema(type_name: str) -> ServiceSchema:
     """The Foxglove schema of a ROS service type, named as foxglove_bridge names it."""
     pkg = type_name.split("/")[0]
@@ -90,7 +55,7 @@ def service_schema(type_name: str) -> ServiceSchema:
             schema=foxglove.Schema(
                 name=f"{type_name}_Request",
                 encoding="ros2msg",
-                data=part_definition(pkg, request).encode(),
+                data=definition_of(pkg, request).encode(),
             ),
         ),
         response=MessageSchema(
@@ -98,7 +63,7 @@ def service_schema(type_name: str) -> ServiceSchema:
             schema=foxglove.Schema(
                 name=f"{type_name}_Response",
                 encoding="ros2msg",
-                data=part_definition(pkg, response).encode(),
+                data=definition_of(pkg, response).encode(),
             ),
         ),
     )
