@@ -47,6 +47,10 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/SweepResult.msg"
   "msg/GearingSchedule.msg"
   "msg/SafetyStatus.msg"
+  "msg/ShadowState.msg"
+  "msg/ShadowVerdict.msg"
+  "msg/ShadowEstimate.msg"
+  "msg/ShadowMargins.msg"
   "srv/ClaimControl.srv"
   DEPENDENCIES std_msgs builtin_interfaces
 )
