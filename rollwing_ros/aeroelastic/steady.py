@@ -102,13 +102,9 @@ class SteadyAeroelastic:
         return self.lattice.span
 
     def divergence_lambda(self, rolling: bool) -> float:
-        """lambda at which the torsional stiffness is cancelled (inf if never).
-
-        Stuck (p = 0): K_bar + H00 = 0. Rolling freely: K_bar + H00 - H01 H10 / H11 = 0.
-        """
-        h = self.H
-        k_crit = -(h[0, 0] - h[0, 1] * h[1, 0] / h[1, 1]) if rolling else -h[0, 0]
-        return float(1.0 / k_crit) if k_crit > 0.0 else float("inf")
+        """lambda at which the torsional stiffness is cancelled (inf if never):
+        :func:`divergence_lambda` of this model's H."""
+        return divergence_lambda(self.H, rolling)
 
     def solve(
         self,
@@ -150,16 +146,33 @@ class SteadyAeroelastic:
         )
 
     def reversal_lambda(self, eta_te: float, eta_le: float) -> float:
-        """lambda_R: where p l/U = 0 without friction (Eq. 23), inf if the wing never reverses.
+        """lambda_R: where p l/U = 0 without friction (Eq. 23), inf if the wing never reverses:
+        :func:`reversal_lambda` of this model's H."""
+        return reversal_lambda(self.H, eta_te, eta_le)
 
-        p_bar is a ratio of affine functions of K_bar = 1/lambda, so its zero is found in closed
-        form: the numerator (k_eff H11 ... ) vanishes at one K_bar.
-        """
-        h = self.H
-        b0 = h[0, 2] * eta_te + h[0, 3] * eta_le
-        b1 = h[1, 2] * eta_te + h[1, 3] * eta_le
-        # p numerator: (K_bar + H00)(-b1) + H10 b0 = 0  ->  K_bar = H10 b0 / b1 - H00
-        if b1 == 0.0:
-            return float("inf")
-        k_r = h[1, 0] * b0 / b1 - h[0, 0]
-        return float(1.0 / k_r) if k_r > 0.0 else float("inf")
+
+def divergence_lambda(h: FloatArray, rolling: bool) -> float:
+    """lambda at which the torsional stiffness is cancelled (inf if never), for the 2 x 4 matrix
+    H (:class:`SteadyAeroelastic`; rollwing_ros.calibration.stick_model.StickModel.H at other
+    parameters).
+
+    Stuck (p = 0): K_bar + H00 = 0. Rolling freely: K_bar + H00 - H01 H10 / H11 = 0.
+    """
+    k_crit = -(h[0, 0] - h[0, 1] * h[1, 0] / h[1, 1]) if rolling else -h[0, 0]
+    return float(1.0 / k_crit) if k_crit > 0.0 else float("inf")
+
+
+def reversal_lambda(h: FloatArray, eta_te: float, eta_le: float) -> float:
+    """lambda_R: where p l/U = 0 without friction (Eq. 23), inf if the wing never reverses, for
+    the 2 x 4 matrix H (as :func:`divergence_lambda`).
+
+    p_bar is a ratio of affine functions of K_bar = 1/lambda, so its zero is found in closed
+    form: the numerator (k_eff H11 ... ) vanishes at one K_bar.
+    """
+    b0 = h[0, 2] * eta_te + h[0, 3] * eta_le
+    b1 = h[1, 2] * eta_te + h[1, 3] * eta_le
+    # p numerator: (K_bar + H00)(-b1) + H10 b0 = 0  ->  K_bar = H10 b0 / b1 - H00
+    if b1 == 0.0:
+        return float("inf")
+    k_r = h[1, 0] * b0 / b1 - h[0, 0]
+    return float(1.0 / k_r) if k_r > 0.0 else float("inf")

@@ -112,53 +112,116 @@ class Run:
     sign_groups: dict[int, str] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class TunnelColumns:
+    """/tunnel/state as columns: header stamps s, setpoints and airspeeds m/s."""
+
+    stamp: NDArray[np.floating[Any]]
+    setpoint: NDArray[np.floating[Any]]
+    airspeed: NDArray[np.floating[Any]]
+
+
+@dataclass(frozen=True)
+class R30AColumns:
+    """/r30a as columns: sample stamps s, roll rates rad/s as on the wire (REP 103, right wing
+    down) and angles rad."""
+
+    stamp: NDArray[np.floating[Any]]
+    roll_rate: NDArray[np.floating[Any]]
+    angle: NDArray[np.floating[Any]]
+
+
+@dataclass(frozen=True)
+class WingColumns:
+    """/wing/state as columns: header stamps s, surface rotations rad and the spring."""
+
+    stamp: NDArray[np.floating[Any]]
+    eta_te: NDArray[np.floating[Any]]
+    eta_le: NDArray[np.floating[Any]]
+    spring_locked: NDArray[np.bool_]
+
+
 def read_run(path: str | FilePath, window: float = 1.0, stuck_threshold: float = 0.05) -> Run:
-    """The run a bag holds (read as columns, rollwing_ros.bag.columns). Raises
-    MeasurementError naming what is missing."""
+    """The run a bag holds (read as columns, rollwing_ros.bag.columns, then
+    :func:`run_from_columns`). Raises MeasurementError naming what is missing."""
     try:
         rec = read_recording(path)
     except BagError as err:
         raise MeasurementError(str(err)) from err
     tunnel, r30a, wing = rec.stream("/tunnel/state"), rec.stream("/r30a"), rec.stream("/wing/state")
-    for stream, topic, why in (
-        (tunnel, "/tunnel/state", "the tunnel's speed"),
-        (r30a, "/r30a", "the roll rate"),
+    description = _description(rec.topic(rig_description.TOPIC), path)
+    return run_from_columns(
+        str(path),
+        TunnelColumns(tunnel.stamp_ns * 1e-9, tunnel["airspeed_setpoint"], tunnel["airspeed"]),
+        R30AColumns(r30a.stamp_ns * 1e-9, r30a["roll_rate"], r30a["angle"]),
+        WingColumns(wing.stamp_ns * 1e-9, wing["eta_te"], wing["eta_le"], wing["spring_locked"]),
+        description,
+        window,
+        stuck_threshold,
+        sign_half_width=sign_rule.unknown_half_width(
+            sign_rule.r30a_model(description, r30a.stamp_ns)
+        ),
+    )
+
+
+def run_from_columns(
+    name: str,
+    tunnel: TunnelColumns,
+    r30a: R30AColumns,
+    wing: WingColumns,
+    description: RigDescription | None,
+    window: float = 1.0,
+    stuck_threshold: float = 0.05,
+    sign_half_width: float | None = None,
+) -> Run:
+    """The run of these measured columns (each stream in stamp order): the steady points
+    (rollwing_ros.analysis.steady_points.plateau_points), the surfaces and spring at each, the
+    sign groups, the path and the events. What a bag gives (:func:`read_run`) and what a live
+    shadow has received so far (rollwing_ros.shadow_live.estimate) go through this one function.
+    ``sign_half_width`` (rad): the R30A's ambiguous band about a peak plus its margin (None: from
+    the description's R30A, or the defaults at the samples' rate). Raises MeasurementError naming
+    ``name`` and what is missing."""
+    for size, topic, why in (
+        (tunnel.stamp.size, "/tunnel/state", "the tunnel's speed"),
+        (r30a.stamp.size, "/r30a", "the roll rate"),
     ):
-        if not len(stream):
-            raise MeasurementError(f"{path}: no {topic} in the bag: {why} is unknown")
+        if not size:
+            raise MeasurementError(f"{name}: no {topic} in the bag: {why} is unknown")
     pts = plateau_points(
-        tunnel.stamp_ns * 1e-9,
-        tunnel["airspeed_setpoint"],
-        tunnel["airspeed"],
-        r30a.stamp_ns * 1e-9,
-        -r30a["roll_rate"],  # REP 103 on the wire, the paper's sign here
+        tunnel.stamp,
+        tunnel.setpoint,
+        tunnel.airspeed,
+        r30a.stamp,
+        -r30a.roll_rate,  # REP 103 on the wire, the paper's sign here
         window,
         stuck_threshold,
     )
     if not pts:
         raise MeasurementError(
-            f"{path}: no steady points (no setpoint held for {window:g} s with R30A samples)"
+            f"{name}: no steady points (no setpoint held for {window:g} s with R30A samples)"
         )
-    if not len(wing):
+    if not wing.stamp.size:
         raise MeasurementError(
-            f"{path}: no /wing/state at the steady points: the surfaces are unknown"
+            f"{name}: no /wing/state at the steady points: the surfaces are unknown"
         )
-    t_w = wing.stamp_ns * 1e-9
+    t_w = wing.stamp
     surf, locked = [], []
     for p in pts:
         sel = (t_w > p.stamp - window) & (t_w <= p.stamp)
         if not np.any(sel):
             raise MeasurementError(
-                f"{path}: no /wing/state in the window of the point at {p.airspeed:.2f} m/s: "
+                f"{name}: no /wing/state in the window of the point at {p.airspeed:.2f} m/s: "
                 "the surfaces are unknown"
             )
-        surf.append((float(np.mean(wing["eta_te"][sel])), float(np.mean(wing["eta_le"][sel]))))
+        surf.append((float(np.mean(wing.eta_te[sel])), float(np.mean(wing.eta_le[sel]))))
         i = max(int(np.searchsorted(t_w, p.stamp, side="right")) - 1, 0)
-        locked.append(bool(wing["spring_locked"][i]))
+        locked.append(bool(wing.spring_locked[i]))
     direction = [0 if p.stuck else (1 if p.roll_rate > 0.0 else -1) for p in pts]
-    description = _description(rec.topic(rig_description.TOPIC), path)
-    half = sign_rule.unknown_half_width(sign_rule.r30a_model(description, r30a.stamp_ns))
-    groups, causes = sign_groups(pts, direction, r30a.stamp_ns * 1e-9, r30a["angle"], half, window)
+    half = sign_half_width
+    if half is None:
+        stamps_ns = np.asarray(np.round(r30a.stamp * 1e9), np.int64)
+        half = sign_rule.unknown_half_width(sign_rule.r30a_model(description, stamps_ns))
+    groups, causes = sign_groups(pts, direction, r30a.stamp, r30a.angle, half, window)
     path_, index = Path.through(
         [p.airspeed for p in pts], [a for a, _ in surf], [b for _, b in surf], locked
     )
@@ -177,7 +240,7 @@ def read_run(path: str | FilePath, window: float = 1.0, stuck_threshold: float =
         )
         for p, (a, b), lk, d, i, g in zip(pts, surf, locked, direction, index, groups, strict=True)
     ]
-    run = Run(str(path), path_, points, description=description, sign_groups=causes)
+    run = Run(name, path_, points, description=description, sign_groups=causes)
     run.events = _events(points)
     leave_out_conflicts(run)
     return run

@@ -7,14 +7,15 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from dataclasses import replace
+from collections.abc import Iterable
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 from rollwing_ros.aeroelastic.config import ConfigError, RigConfig, load_config
 from rollwing_ros.calibration import output, prediction
 from rollwing_ros.calibration.fit import FitResult
-from rollwing_ros.calibration.forms import form
+from rollwing_ros.calibration.forms import ModelForm, form
 from rollwing_ros.calibration.measurements import MeasurementError, Run, read_run
 from rollwing_ros.calibration.parameters import (
     PARAMETERS,
@@ -25,6 +26,7 @@ from rollwing_ros.calibration.prediction_figure import prediction_figure
 from rollwing_ros.calibration.speeds import PAPER_SPEEDS, read_speeds
 from rollwing_ros.calibration.stick_model import StickModel, starting_point
 from rollwing_ros.config.params_file import ParamsFileError, read_params_file
+from rollwing_ros.interfaces.rig_description import RigDescription
 from rollwing_ros.rig.twin_config import TwinConfig, twin_from_dict
 from rollwing_ros.ros.nodes import rig_params
 
@@ -59,27 +61,90 @@ def configuration(
 def check_bags(runs: list[Run], config: str, values: dict[str, Any], fit: tuple[str, ...]) -> None:
     """Refuse a bag of another rig configuration or with another value of an unfitted parameter."""
     for run in runs:
-        d = run.description
-        if d is None:
+        check_description(run.name, run.description, config, values, fit)
+
+
+def check_description(
+    name: str,
+    d: RigDescription | None,
+    config: str,
+    values: dict[str, Any],
+    fit: tuple[str, ...],
+) -> None:
+    """:func:`check_bags` for one recording ``name`` with the description ``d`` (None: none
+    recorded, nothing to check): CalibrationInputError when it is of another rig."""
+    if d is None:
+        return
+    if Path(d.config).stem != Path(config).stem:
+        raise CalibrationInputError(
+            f"{name} was recorded with the rig configuration '{d.config}', not "
+            f"'{config}': calibrate the bags of one rig at a time (or give --config)"
+        )
+    for key in MODEL_PARAMETERS:
+        if key in fit or key not in d.parameters or key not in values:
             continue
-        if Path(d.config).stem != Path(config).stem:
+        a, b = d.parameters[key], values[key]
+        if isinstance(a, int | float) and isinstance(b, int | float):
+            same = abs(float(a) - float(b)) <= 1e-9 * max(abs(float(a)), abs(float(b)), 1e-12)
+        else:
+            same = a == b
+        if not same:
             raise CalibrationInputError(
-                f"{run.name} was recorded with the rig configuration '{d.config}', not "
-                f"'{config}': calibrate the bags of one rig at a time (or give --config)"
+                f"{name} was recorded with {key} = {a}, the configuration has {b}, and "
+                f"{key} is not fitted: add it to --fit or give it with --params-file"
             )
-        for name in MODEL_PARAMETERS:
-            if name in fit or name not in d.parameters or name not in values:
-                continue
-            a, b = d.parameters[name], values[name]
-            if isinstance(a, int | float) and isinstance(b, int | float):
-                same = abs(float(a) - float(b)) <= 1e-9 * max(abs(float(a)), abs(float(b)), 1e-12)
-            else:
-                same = a == b
-            if not same:
-                raise CalibrationInputError(
-                    f"{run.name} was recorded with {name} = {a}, the configuration has {b}, and "
-                    f"{name} is not fitted: add it to --fit or give it with --params-file"
-                )
+
+
+#: The rig configuration when neither --config nor a bag's description names one.
+DEFAULT_CONFIG = "experimental_rig"
+
+
+def config_name(given: str | None, descriptions: Iterable[RigDescription | None]) -> str:
+    """The configuration calibrate starts from: ``given`` (--config), else the first recorded
+    description's, else DEFAULT_CONFIG."""
+    return given or next((d.config for d in descriptions if d is not None), DEFAULT_CONFIG)
+
+
+def chosen_form(name: str, fit: str | None, bags: bool) -> ModelForm:
+    """The model form of --form (``auto``: by whether bags are given) with --fit's parameters
+    in place of its own when given; ValueError naming the choices."""
+    model_form = form(name, bags=bags)
+    if fit is not None:
+        model_form = replace(model_form, fit=parse_fit(fit))
+    return model_form
+
+
+@dataclass(frozen=True)
+class CalibrationStart:
+    """What a calibration starts from: the configuration with a params file on top, the stick
+    model of its geometry, every identifiable parameter's starting value (``start``, by the
+    names of calibration.parameters) and every node parameter's value (``values``: what a bag's
+    description is checked against, :func:`check_description`)."""
+
+    config: str
+    cfg: RigConfig
+    twin: TwinConfig
+    model: StickModel
+    start: dict[str, float]
+    values: dict[str, Any]
+
+
+def starting_configuration(config: str, params_file: str | Path | None = None) -> CalibrationStart:
+    """calibrate's start from the configuration ``config`` and a ROS 2 params file (node
+    parameter names; its ``config`` is ignored: the configuration is ``config``). Raises
+    ConfigError or ParamsFileError naming what is wrong."""
+    overrides = read_params_file(params_file) if params_file else {}
+    overrides.pop("config", None)
+    cfg, twin = configuration(config, overrides, str(params_file or config))
+    model = StickModel(cfg)
+    return CalibrationStart(
+        config,
+        cfg,
+        twin,
+        model,
+        starting_point(model, cfg, twin),
+        {**rig_params.defaults(cfg, twin)},
+    )
 
 
 def recorded_values(model: StickModel, runs: list[Run], config: str) -> dict[str, float] | None:
@@ -111,9 +176,7 @@ def run(args: argparse.Namespace) -> int:
             raise CalibrationInputError("--window and --stuck-threshold must be positive")
         if args.steps < 50:
             raise CalibrationInputError(f"--steps must be at least 50 (got {args.steps})")
-        model_form = form(args.form, bags=bool(args.bags))
-        if args.fit is not None:
-            model_form = replace(model_form, fit=parse_fit(args.fit))
+        model_form = chosen_form(args.form, args.fit, bags=bool(args.bags))
         fit = model_form.fit
         runs = [read_run(b, args.window, args.stuck_threshold) for b in args.bags]
         speeds = None
@@ -130,15 +193,10 @@ def run(args: argparse.Namespace) -> int:
                     f"--fit-runs: no run named {', '.join(unknown) or '(none given)'}; "
                     f"the runs are {', '.join(names)}"
                 )
-        config = args.config or next(
-            (r.description.config for r in runs if r.description is not None), "experimental_rig"
-        )
-        overrides = read_params_file(args.params_file) if args.params_file else {}
-        overrides.pop("config", None)
-        cfg, twin = configuration(config, overrides, str(args.params_file or config))
-        model = StickModel(cfg)
-        start = starting_point(model, cfg, twin)
-        check_bags(runs, config, {**rig_params.defaults(cfg, twin)}, fit)
+        config = config_name(args.config, (r.description for r in runs))
+        begin = starting_configuration(config, args.params_file)
+        model, start = begin.model, begin.start
+        check_bags(runs, config, begin.values, fit)
         if not any(p.direction != 0 for r in runs for p in r.points) and not any(
             r.events for r in runs
         ):
