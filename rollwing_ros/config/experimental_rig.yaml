@@ -63,3 +63,12 @@ twin:
     excitation_noise_rms: 0.001
     excitation_filter_time: 0.1   # s, low-pass on the excitation reference
     rate_bandwidth: 10.0      # Hz, alpha-beta tracker
+  # Scheduled faults (rollwing_ros.rig.faults.FaultSchedule; node parameters faults.*), each at
+  # a time in s of sim time since the rig's reset, 0: off (the default):
+  # faults:
+  #   spring_lock_at: {value: 0.0, unit: s}     # the torsion spring locks, uncommanded
+  #   r30a_stuck_at: {value: 0.0, unit: s}      # the R30A's ADC code and output voltage freeze
+  #   r30a_jump_at: {value: 0.0, unit: s}       # the reading steps by r30a_jump_angle
+  #   r30a_jump_angle: {value: 0.05, unit: rad}
+  #   r30a_noise_at: {value: 0.0, unit: s}      # both noise levels times r30a_noise_factor
+  #   r30a_noise_factor: 4.0

@@ -28,3 +28,5 @@ lattice: {km: 40, kn: 10, n_wake: 80, relaxation: 0.992, hinge_rule: overlap}
 #     load_factor: {value: 0.0, unit: 1/Pa}      # kappa 0..0.1: moments x (1 + kappa rho U^2/2)
 #     stribeck_speed: {value: 0.0, unit: rad/s}  # p_S 0..100: M_s + (M_b-M_s) exp(-(p/p_S)^2)
 #     viscous: {value: 0.0, unit: N*m*s/rad}     # c_v 0..0.1: + c_v |p| while rolling
+#   faults:                                     # each time in s since the reset, 0: off
+#     spring_lock_at: {value: 0.0, unit: s}      # (rollwing_ros.rig.faults.FaultSchedule)

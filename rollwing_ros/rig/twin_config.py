@@ -9,6 +9,7 @@ from typing import Any
 from rollwing_ros.aeroelastic.config import ConfigError
 from rollwing_ros.aeroelastic.units import to_si
 from rollwing_ros.config.yamlfile import integer, mapping, number
+from rollwing_ros.rig.faults import FaultSchedule
 from rollwing_ros.rig.r30a_model import R30AModel
 from rollwing_ros.rig.tunnel import TunnelModel
 
@@ -135,6 +136,8 @@ class TwinConfig:
     min_aero_speed: float = 0.5
     r30a: R30AModel = field(default_factory=R30AModel)
     safety: SafetyConfig = field(default_factory=SafetyConfig)
+    #: Scheduled faults of the rig (rollwing_ros.rig.faults), each off (0) by default.
+    faults: FaultSchedule = field(default_factory=FaultSchedule)
 
     def __post_init__(self) -> None:
         if self.aero_model not in ("full", "rom"):
@@ -165,10 +168,12 @@ def twin_from_dict(raw: dict[str, Any] | None) -> TwinConfig:
         tun = mapping(raw, "tunnel", ConfigError, "twin.")
         sen = mapping(raw, "r30a", ConfigError, "twin.")
         saf = mapping(raw, "safety", ConfigError, "twin.")
+        flt = mapping(raw, "faults", ConfigError, "twin.")
         for section, got, known in (
             ("friction", fr, FrictionSpec.__dataclass_fields__),
             ("tunnel", tun, ("time_constant", "max_rate", "max_speed")),
             ("r30a", sen, R30AModel.__dataclass_fields__),
+            ("faults", flt, FaultSchedule.__dataclass_fields__),
         ):
             extra = set(got) - set(known)
             if extra:
@@ -218,6 +223,7 @@ def twin_from_dict(raw: dict[str, Any] | None) -> TwinConfig:
             max_deflection=to_si(raw.get("max_deflection", 20.0), ("deg", "rad")),
             r30a=R30AModel(**sensor),
             safety=_safety(saf),
+            faults=_faults(flt),
         )
     except ConfigError:
         raise
@@ -255,3 +261,22 @@ def _safety(raw: dict[str, Any]) -> SafetyConfig:
     if unknown:
         raise ConfigError(f"twin.safety: unknown keys {sorted(unknown)}")
     return SafetyConfig(**{k: to_si(v, units[k]) for k, v in raw.items()})
+
+
+def _faults(raw: dict[str, Any]) -> FaultSchedule:
+    """The ``twin.faults`` mapping (absent keys take the defaults: every fault off): the times
+    in s since the rig's reset (0: off), the jump an angle (rad or deg), the noise factor a bare
+    number. A bad value is refused naming its key."""
+    values: dict[str, float] = {}
+    for key, v in raw.items():
+        if key == "r30a_noise_factor":
+            values[key] = number(raw, key, 4.0, ConfigError, where="twin.faults.")
+            continue
+        try:
+            values[key] = to_si(v, ("rad", "deg") if key == "r30a_jump_angle" else ("s",))
+        except ValueError as err:
+            raise ConfigError(f"twin.faults.{key}: {err}") from err
+    try:
+        return FaultSchedule(**values)
+    except ValueError as err:
+        raise ConfigError(f"twin.{err}") from err

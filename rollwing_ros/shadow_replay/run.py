@@ -22,6 +22,14 @@ at that very instant (``checks`` of :meth:`LockStep.run`). The R30A samples (at 
 are digitised a second of sim time at a time (:class:`BatchedChannel`); nothing runs per sample
 in Python.
 
+**Scheduled faults** (``twin.faults``, rollwing_ros.rig.faults: a description's ``faults.*``
+parameters) are applied as the sim node applies them: a chunk ends at the first step boundary at
+or after the next fault's time (less TOLERANCE), the fault takes effect there, once, before the
+state and the commands of that instant; an R30A fault digitises the samples kept so far first,
+so that those before it are read without it; a spring lock records a /wing/state at once. So the
+shadow of a faulted bag reproduces its faults (give ``faults.*: 0`` in a params file for a
+healthy shadow), and ``run_twin`` makes faulted runs without ROS.
+
 **What is recorded**, as the sim node publishes it: the R30A samples (REP 103 as published), a
 /tunnel/state and a /wing/state at every state time (taken before the commands due at that
 instant, as the node publishes state at the end of a chunk and polls commands before the next),
@@ -45,6 +53,7 @@ from numpy.typing import NDArray
 from rollwing_ros.aeroelastic.config import RigConfig
 from rollwing_ros.bag.columns import BULK_FIELDS, Stream
 from rollwing_ros.interfaces.rig_states import tunnel_values, wing_values
+from rollwing_ros.rig.faults import R30A_FAULTS, SPRING_LOCK, FaultInjector
 from rollwing_ros.rig.r30a import R30ABatch
 from rollwing_ros.rig.rig import CommandRejected, Rig
 from rollwing_ros.rig.safety import Interlock
@@ -186,6 +195,7 @@ class LockStep:
         self.channel = BatchedChannel(self.rig.sensor)
         self.rig.sensor = self.channel  # type: ignore[assignment]
         self.lock = Interlock(self.rig, twin.safety, wall_clock=lambda: self.rig.time)
+        self.faults = FaultInjector(twin.faults)
         self.seed = seed
         self.origin = float(origin)
         self._tunnel: list[tuple[float, ...]] = []
@@ -277,6 +287,19 @@ class LockStep:
         self.applied.append(done)
         return done
 
+    def _apply_faults(self, recording: bool) -> None:
+        """The scheduled faults due at the rig's time now (module docstring), after an advance."""
+        due = self.faults.pending(self.rig.time)
+        if not due:
+            return
+        if any(name in R30A_FAULTS for name in due):
+            batch = self.channel.flush()  # the samples before the fault, read without it
+            if recording:
+                self._batches.append(batch)
+        for name, _ in self.faults.apply_due(self.rig):
+            if recording and name == SPRING_LOCK:
+                self._state(False, True)
+
     # ------------------------------------------------------------ the loop
     def preroll(self, until: float, schedule: Sequence[Command]) -> int:
         """Run unrecorded up to ``until`` (s), applying the commands due before it; returns how
@@ -291,9 +314,10 @@ class LockStep:
             if now >= until - TOLERANCE:
                 return i
             nxt = cmds[i].time if i < len(cmds) else math.inf
-            target = min(nxt, until, now + PREROLL_CHUNK)
+            target = min(nxt, until, now + PREROLL_CHUNK, self.faults.next_time())
             self.lock.advance(max(target - TOLERANCE - now, 0.0))
             self.channel.flush()
+            self._apply_faults(recording=False)
 
     def run(
         self,
@@ -358,12 +382,14 @@ class LockStep:
                 now + MAX_CHUNK,
                 until,
                 check_at,
+                self.faults.next_time(),
             )
             duration = max(target - TOLERANCE - now, 0.0)
             if check_at - CHECK_HOLD < target < check_at - TOLERANCE:
                 self.rig.advance(duration)
             else:
                 lock.advance(duration)
+            self._apply_faults(recording=True)
             if self.rig.time >= next_flush:
                 batches.append(channel.flush())
                 next_flush = self.rig.time + SENSOR_FLUSH
@@ -413,8 +439,20 @@ class LockStep:
             "emergency_stops": a.emergency_stops,
             "trips": a.trips,
         }
+        notes = [
+            f"scheduled fault: {self.faults.schedule.describe(name)} at sim time {t:.6f} s"
+            for name, t in self.faults.applied.items()
+        ]
         return TwinRecord(
-            origin, self.seed, streams, list(self.applied), accounts, list(self._safety), sim, wall
+            origin,
+            self.seed,
+            streams,
+            list(self.applied),
+            accounts,
+            list(self._safety),
+            sim,
+            wall,
+            notes=notes,
         )
 
 

@@ -4,10 +4,14 @@ The rig configuration (YAML, :mod:`rollwing_ros.aeroelastic.config` and
 :mod:`rollwing_ros.rig.twin_config`) is the one source of truth; each parameter here maps onto one
 field of it, defaults to the file's value and overrides it when set (``-p`` or a params file).
 Parameters marked runtime may be changed while the node runs (validated in the callback).
+The ``faults.*`` parameters (the schedule of rollwing_ros.rig.faults, each time 0: off) take an
+integer too (``faults.spring_lock_at:=200``): they are declared with dynamic typing and
+:func:`apply` checks their type and range.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
@@ -15,6 +19,7 @@ from typing import TYPE_CHECKING, Any
 from rollwing_ros.aero.lattice import MAX_EFFECTIVENESS
 from rollwing_ros.aeroelastic.config import ConfigError, RigConfig
 from rollwing_ros.rig.commands import CommandRejected
+from rollwing_ros.rig.faults import MAX_JUMP_ANGLE, MAX_NOISE_FACTOR, MAX_TIME, MIN_NOISE_FACTOR
 from rollwing_ros.rig.twin_config import (
     LOAD_FACTOR_MAX,
     STRIBECK_SPEED_MAX,
@@ -36,7 +41,8 @@ class ParamSpec:
     """One node parameter that maps onto a field of the rig configuration.
 
     ``apply`` is set for the parameters that may change while the node runs: it hands the new
-    value to the running rig (which validates it).
+    value to the running rig (which validates it). ``dynamic_typing``: a number of either type
+    is accepted (an integer for a real), its range checked by :func:`apply`, not by ROS.
     """
 
     name: str
@@ -47,6 +53,7 @@ class ParamSpec:
     put: Callable[[RigConfig, TwinConfig, Any], tuple[RigConfig, TwinConfig]]
     apply: Apply | None = None
     unit: str = ""
+    dynamic_typing: bool = False
 
     @property
     def runtime(self) -> bool:
@@ -57,8 +64,31 @@ class ParamSpec:
         v = self.get(cfg, twin)
         default = float(v) if isinstance(v, float) else v
         return NodeParam(
-            self.name, default, self.description, self.lo, self.hi, self.runtime, self.unit
+            self.name,
+            default,
+            self.description,
+            self.lo,
+            self.hi,
+            self.runtime,
+            self.unit,
+            self.dynamic_typing,
         )
+
+    def checked(self, value: Any) -> Any:
+        """``value`` as a real number in range for a parameter of dynamic typing (ConfigError
+        naming the parameter, its range and unit otherwise); any other parameter's as given
+        (ROS has checked its type and range)."""
+        if not self.dynamic_typing:
+            return value
+        lo = -math.inf if self.lo is None else self.lo
+        hi = math.inf if self.hi is None else self.hi
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if not (number and lo <= value <= hi):
+            unit = f" {self.unit}" if self.unit else ""
+            raise ConfigError(
+                f"{self.name} = {value!r}: must be a number within [{lo:g}, {hi:g}]{unit}"
+            )
+        return float(value)
 
 
 def _cfg(field: str) -> tuple[Callable[..., Any], Callable[..., tuple[RigConfig, TwinConfig]]]:
@@ -113,6 +143,16 @@ def _safety(field: str) -> tuple[Callable[..., Any], Callable[..., tuple[RigConf
     return (lambda c, t: getattr(t.safety, field)), (
         lambda c, t, v: (c, replace(t, safety=replace(t.safety, **{field: v})))
     )
+
+
+def _fault(field: str) -> tuple[Callable[..., Any], Callable[..., tuple[RigConfig, TwinConfig]]]:
+    """A field of the twin's fault schedule (start-up only: rollwing_ros.rig.faults)."""
+    return (lambda c, t: getattr(t.faults, field)), (
+        lambda c, t, v: (c, replace(t, faults=replace(t.faults, **{field: v})))
+    )
+
+
+_NEVER = " (s of sim time since the rig's reset; 0: never)"
 
 
 def _effectiveness(
@@ -466,6 +506,64 @@ SPECS: tuple[ParamSpec, ...] = (
         *_safety("trip_twist"),
         unit="rad",
     ),
+    ParamSpec(
+        "faults.spring_lock_at",
+        "scheduled fault: the torsion spring locks, uncommanded, at this time" + _NEVER,
+        0.0,
+        MAX_TIME,
+        *_fault("spring_lock_at"),
+        unit="s",
+        dynamic_typing=True,
+    ),
+    ParamSpec(
+        "faults.r30a_stuck_at",
+        "scheduled fault: the R30A's ADC code and output voltage freeze at their last value "
+        "at this time (the reported angle stops, the roll rate decays to 0)" + _NEVER,
+        0.0,
+        MAX_TIME,
+        *_fault("r30a_stuck_at"),
+        unit="s",
+        dynamic_typing=True,
+    ),
+    ParamSpec(
+        "faults.r30a_jump_at",
+        "scheduled fault: from this time the R30A reads the angle plus faults.r30a_jump_angle "
+        "(a slipped coupling)" + _NEVER,
+        0.0,
+        MAX_TIME,
+        *_fault("r30a_jump_at"),
+        unit="s",
+        dynamic_typing=True,
+    ),
+    ParamSpec(
+        "faults.r30a_jump_angle",
+        "the offset the R30A's reading jumps by at faults.r30a_jump_at",
+        -MAX_JUMP_ANGLE,
+        MAX_JUMP_ANGLE,
+        *_fault("r30a_jump_angle"),
+        unit="rad",
+        dynamic_typing=True,
+    ),
+    ParamSpec(
+        "faults.r30a_noise_at",
+        "scheduled fault: from this time both noise levels of the R30A channel are "
+        "faults.r30a_noise_factor times the configured ones" + _NEVER,
+        0.0,
+        MAX_TIME,
+        *_fault("r30a_noise_at"),
+        unit="s",
+        dynamic_typing=True,
+    ),
+    ParamSpec(
+        "faults.r30a_noise_factor",
+        "the factor on the R30A's noise levels (r30a.noise_rms, r30a.excitation_noise_rms) "
+        "from faults.r30a_noise_at",
+        MIN_NOISE_FACTOR,
+        MAX_NOISE_FACTOR,
+        *_fault("r30a_noise_factor"),
+        unit="V/V",
+        dynamic_typing=True,
+    ),
 )
 
 #: The node's own parameters (time and publishing), not part of the rig configuration.
@@ -576,7 +674,7 @@ def apply(cfg: RigConfig, twin: TwinConfig, values: dict[str, Any]) -> tuple[Rig
         cfg = replace(cfg, lattice=replace(cfg.lattice, **sizes))
     for spec in SPECS:
         if spec.name in values and spec.name.removeprefix("lattice.") not in sizes:
-            cfg, twin = spec.put(cfg, twin, values[spec.name])
+            cfg, twin = spec.put(cfg, twin, spec.checked(values[spec.name]))
     return cfg, twin
 
 

@@ -23,6 +23,12 @@ Faster than real time it runs as fast as its slowest lossless reader takes the R
 (credit-based flow control, rollwing_ros.ros.plumbing.flow) and, with ``r30a_stream:=auto``, publishes the
 stream as blocks (rollwing_ros.interfaces.r30a_block): per-sample /r30a stays the form at
 time_scale 1, as a live transducer channel is.
+Scheduled faults (the ``faults.*`` parameters, rollwing_ros.rig.faults: the spring locking
+uncommanded, the R30A's code sticking, its reading jumping, its noise changing; each at a time in
+s since the rig's reset, 0: off) take effect between chunks: a chunk ends at the first step
+boundary at or after the next fault's time, the fault is applied then, once, and logged with its
+sim time; a spring lock also publishes /wing/state at once. /rig/description records the schedule
+with the other rig parameters, and /sim/reset makes the faults due again after the reset.
 An unknown parameter at start-up is an error that names the nearest valid one. Started by the
 experiment (rollwing_ros.ros.plumbing.supervision), it runs the tunnel down and exits when the experiment
 dies. A second twin on a domain that has one refuses to run.
@@ -64,6 +70,7 @@ from rollwing_ros.interfaces.rig_states import (
     wing_values,
 )
 from rollwing_ros.interfaces.stamps import sec_nanosec, to_time
+from rollwing_ros.rig.faults import SPRING_LOCK, FaultInjector
 from rollwing_ros.rig.rig import CommandRejected, Rig
 from rollwing_ros.rig.safety import (
     STATE_ESTOP,
@@ -145,6 +152,7 @@ class SimNode(Node):
         # compiled before anything is advertised: once the topics exist the twin answers at once
         compile_kernels(self.rig)
         self.interlock = Interlock(self.rig, twin.safety)
+        self.faults = FaultInjector(twin.faults)
         self.own_clock = bool(node_values["own_clock"])
         self.time_scale = float(node_values["time_scale"])
         self.state_period = 1.0 / float(node_values["state_rate"])
@@ -191,7 +199,8 @@ class SimNode(Node):
             int(node_values["seed"]),
             self.origin,
             float(node_values["state_rate"]),
-            dict(values),
+            # (the fault schedule as it runs: a time given as an integer recorded as a real)
+            {**values, **twin.faults.parameters()},
         )
         self.pub_description = self.create_publisher(String, "rig/description", qos.LATCHED)
         self._description_due = True
@@ -220,6 +229,10 @@ class SimNode(Node):
             f"sliding {f.sliding:.3e} N m, R30A at {twin.r30a.sample_rate:g} Hz, "
             f"{'own clock' if self.own_clock else 'wall clock'}, time scale {self.time_scale:g}"
         )
+        if twin.faults.active:
+            self.get_logger().warning(
+                f"scheduled faults (s of sim time since the rig's reset): {twin.faults.summary()}"
+            )
 
     def _refuse_unknown_parameters(self) -> None:
         """An override (-p, a params file) that names no parameter is an error, not ignored."""
@@ -341,6 +354,7 @@ class SimNode(Node):
         self.description.origin = self.origin
         self._description_due = True
         self._next_state = 0.0
+        self.faults.reset()  # (the rig's reset released the spring and healed the R30A)
         resp.success, resp.message = True, "rig reset: tunnel off, wing at rest"
         return resp
 
@@ -375,8 +389,9 @@ class SimNode(Node):
 
     # ------------------------------------------------------------ publishing
     def publish_chunk(self, duration: float) -> None:
-        """Advance the rig (through its interlock) and publish what happened meanwhile."""
-        batch = self.interlock.advance(duration)
+        """Advance the rig (through its interlock) and publish what happened meanwhile; a chunk
+        ends at the next scheduled fault's time, and the faults due are applied after it."""
+        batch = self.interlock.advance(self.faults.clip(self.rig.time, duration))
         n = len(batch)
         if n:
             stamp = self.origin + batch.stamp
@@ -400,6 +415,7 @@ class SimNode(Node):
                 self.message_period_ns = round(self.rig.sensor.period * 1e9)
             self.published_ns = round(float(stamp[-1]) * 1e9)
         self.published += len(batch)
+        self.apply_faults()
         t = self.rig.time
         if self.pub_clock is not None:
             now = time.monotonic()
@@ -410,6 +426,18 @@ class SimNode(Node):
             self._next_state = t + self.state_period
             self.publish_state()
         self.safety.after_step()
+
+    def apply_faults(self) -> None:
+        """The scheduled faults due now (after the chunk whose samples were just published),
+        each logged with its sim time; a spring lock publishes /wing/state at once, as
+        /sim/lock_spring does."""
+        for name, t in self.faults.apply_due(self.rig):
+            self.get_logger().warning(
+                f"fault: {self.faults.schedule.describe(name)} at sim time {t:.6f} s "
+                f"(stamp {self.origin + t:.6f})"
+            )
+            if name == SPRING_LOCK:
+                self.publish_state(tunnel=False)
 
     def blocks(self) -> bool:
         """Whether the R30A stream goes out as blocks now (parameter r30a_stream)."""
