@@ -1,5 +1,7 @@
 """Shadow replay of a recorded run: ``python -m rollwing_ros.shadow BAG [--params-file F]
-[--out DIR] [--seed N] [--quiet]``.
+[--out DIR] [--seed N] [--quiet]``; the live shadow beside a running rig:
+``python -m rollwing_ros.shadow --live --measured NS [--params-file F] [--stop-margin M]``
+(rollwing_ros.shadow_live.node; ``--live --help`` for its options).
 
 The twin (the sim node's rig and interlock, in-process, no ROS) is driven with the bag's own
 tunnel and surface commands at the sim times they were applied, in lock-step with the bag's time;
@@ -35,7 +37,13 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Run one shadow replay; the exit code (0 follows, 1 departs, 2 bad input)."""
+    """Run one shadow replay; the exit code (0 follows, 1 departs, 2 bad input). With
+    ``--live``: the live shadow node (rollwing_ros.shadow_live.node)."""
+    args_in = sys.argv[1:] if argv is None else argv
+    if "--live" in args_in:
+        from rollwing_ros.shadow_live.node import live_main
+
+        return live_main(list(args_in))
     ap = _Parser(
         prog="python -m rollwing_ros.shadow",
         description=__doc__,
@@ -48,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--no-bag", action="store_true", help="leave out the shadow's own bag")
     ap.add_argument("--quiet", action="store_true", help="no headline line")
     try:
-        args = ap.parse_args(argv)
+        args = ap.parse_args(args_in)
         sh = shadow(args.bag, args.params_file, args.out, args.seed, not args.no_bag)
     except ShadowInputError as err:
         print(f"shadow: {err}", file=sys.stderr)

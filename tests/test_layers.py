@@ -26,6 +26,7 @@ LAYERS = (
     "matrix",
     "ros",
     "shadow_replay",
+    "shadow_live",
 )
 NO_RCLPY = LAYERS[: LAYERS.index("ros")]
 

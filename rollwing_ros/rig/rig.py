@@ -251,6 +251,14 @@ class Rig:
             )
         self._st[rl.U_SET] = float(setpoint)
 
+    def set_measured_airspeed(self, airspeed: float) -> None:
+        """Put the tunnel's airspeed at a measured value now (m/s, clipped to 0 .. the tunnel's
+        top speed): a shadow drives the twin's tunnel with the rig's measurement between the
+        twin's own lag and rate limit (rollwing_ros.shadow_live.twin)."""
+        if not math.isfinite(airspeed):
+            raise CommandRejected(f"measured airspeed {airspeed} is not finite")
+        self._st[rl.U] = min(max(float(airspeed), 0.0), self.twin.tunnel.max_speed)
+
     def set_surfaces(self, eta_te: float, eta_le: float) -> None:
         """Control-surface rotations, rad (each within +-max_deflection)."""
         lim = self.twin.max_deflection

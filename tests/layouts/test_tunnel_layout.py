@@ -24,8 +24,7 @@ PATH_KEYS = {"value", "path", "topicPath", "topicToRender", "diffTopicPath"}
 #: Keys whose message path must end in a number: what a Plot draws, what an Indicator compares.
 NUMBER_KEYS = {"value", "path"}
 #: The live shadow's topics (at the root whatever the measured twin's namespace), as its node
-#: publishes them (rollwing_ros/ros/nodes/shadow*). Until that node publishes them under these
-#: literal names the layout is checked against this table; once it does, the two must agree.
+#: publishes them (rollwing_ros/shadow_live/node.py): the two must agree.
 SHADOW_TOPICS = {
     "/shadow/state": "rollwing_msgs/msg/ShadowState",
     "/shadow/verdict": "rollwing_msgs/msg/ShadowVerdict",
@@ -58,10 +57,15 @@ SHADOW_PANELS = {
 }
 
 
+def node_files() -> list[Path]:
+    """The modules that hold nodes: ros/ and the live shadow's node."""
+    return [*(PKG / "ros").rglob("*.py"), PKG / "shadow_live" / "node.py"]
+
+
 def _literal_calls(method: str) -> dict[str, str]:
     """Name -> ROS type of every ``<method>(Type, "literal name", ...)`` in the nodes."""
     out: dict[str, str] = {}
-    for f in (PKG / "ros").rglob("*.py"):
+    for f in node_files():
         tree = ast.parse(f.read_text())
         types = {
             a.asname or a.name: f"{n.module.replace('.', '/')}/{a.name}"
@@ -86,7 +90,7 @@ def _literal_calls(method: str) -> dict[str, str]:
 def published_topics() -> dict[str, str]:
     """Topic -> ROS type of every ``create_publisher(Type, "literal name", ...)`` in the nodes."""
     out: dict[str, str] = {}
-    for f in (PKG / "ros").rglob("*.py"):
+    for f in node_files():
         tree = ast.parse(f.read_text())
         types = {
             a.asname or a.name: f"{n.module.replace('.', '/')}/{a.name}"
@@ -113,7 +117,7 @@ def topics() -> dict[str, str]:
     """Topic -> ROS type of what the layout may show: the nodes' publishers, and the shadow's."""
     published = published_topics()
     for topic, type_name in SHADOW_TOPICS.items():
-        assert published.get(topic, type_name) == type_name, (topic, published[topic])
+        assert published.get(topic) == type_name, (topic, published.get(topic))
     return {**SHADOW_TOPICS, **published}
 
 

@@ -1,0 +1,556 @@
+"""The live shadow node (``rollwing-shadow --live --measured NS``): the twin beside a running rig.
+
+Subscribes to the rig's measured topics under the namespace NS (``NS/tunnel/state``,
+``NS/wing/state``, ``NS/r30a`` and ``NS/r30a/block``, ``NS/rig/description`` if the rig has one)
+and runs rollwing_ros.shadow_live.core.ShadowCore on them; publishes, at the root:
+
+    /shadow/state      rollwing_msgs/ShadowState     one per residual block (sensor QoS)
+    /shadow/verdict    rollwing_msgs/ShadowVerdict   latched, on every change
+    /shadow/estimate   rollwing_msgs/ShadowEstimate  latched, after every re-fit
+    /shadow/margins    rollwing_msgs/ShadowMargins   once per second of sim time
+    /diagnostics       a status ``shadow: NS`` (OK / WARN / ERROR with the cause), 1 Hz wall
+and serves ``/shadow/reset`` (std_srvs/Trigger: clear a latched verdict).
+
+The node converts messages to arrays and back; it holds no physics. Messages are taken without
+the executor (rollwing_ros.ros.plumbing.inbox, take_message on raw subscriptions: an R30A block
+is decoded from its bytes) every :data:`POLL` s of wall time. An R30A sample waits until a
+/tunnel/state at or after its stamp has come (so the twin's tunnel is the measured one at that
+instant) or for ``hold`` s of wall time at most while no /tunnel/state comes (a shadow that is
+itself behind takes the states waiting for it first); its latency (the DDS source time of the message
+that brought it to the publication of its block) is counted and reported in /diagnostics.
+
+With ``stop_margin`` M > 0 (m/s) the node calls ``NS/tunnel/estop`` once when the divergence
+margin under the current estimate falls below M: the rig's interlock stops the tunnel before the
+rig gets there.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.node import Node
+from rclpy.qos import QoSHistoryPolicy, QoSProfile, QoSReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from rollwing_msgs.msg import (
+    R30ABlock,
+    R30AChannel,
+    ShadowEstimate,
+    ShadowMargins,
+    ShadowState,
+    ShadowVerdict,
+    TunnelState,
+    WingState,
+)
+from std_msgs.msg import String
+from std_srvs.srv import Trigger
+
+from rollwing_ros.interfaces import r30a_block
+from rollwing_ros.interfaces.rig_description import DescriptionError, RigDescription
+from rollwing_ros.interfaces.stamps import to_time
+from rollwing_ros.ros.plumbing import qos
+from rollwing_ros.ros.plumbing.inbox import Inbox, take_all
+from rollwing_ros.shadow_live.core import BLOCK, LEVEL_NAMES, BlockResult, ShadowCore
+from rollwing_ros.shadow_live.refit import Refit
+from rollwing_ros.shadow_live.scales import scales_for
+from rollwing_ros.shadow_live.start import origin_of, read_description, twin_setup
+
+NODE_NAME = "rollwing_shadow"
+#: Wall seconds between polls of the inboxes.
+POLL = 0.002
+#: Wall seconds between /diagnostics.
+DIAGNOSTICS_PERIOD = 1.0
+#: Wall seconds the node waits for the rig's /rig/description before it starts without one
+#: (counted from the first R30A sample).
+DESCRIPTION_WAIT = 1.0
+
+
+@dataclass(frozen=True)
+class ShadowOptions:
+    measured: str
+    params_file: str | None = None
+    calibration: str | None = None
+    hold: float = 0.01
+    follow_spring: bool = False
+    rigid_check: bool = True
+    stop_margin: float = 0.0
+
+
+def _best_effort(depth: int) -> QoSProfile:
+    return QoSProfile(
+        history=QoSHistoryPolicy.KEEP_LAST,
+        depth=depth,
+        reliability=QoSReliabilityPolicy.BEST_EFFORT,
+    )
+
+
+class ShadowNode(Node):
+    """The live shadow (module docstring)."""
+
+    def __init__(self, options: ShadowOptions):
+        super().__init__(NODE_NAME)
+        self.options = options
+        ns = "/" + options.measured.strip("/") if options.measured.strip("/") else ""
+        self.ns = ns or "/"
+        self._tunnel = Inbox(self, TunnelState, f"{ns}/tunnel/state", _best_effort(2000))
+        self._wing = Inbox(self, WingState, f"{ns}/wing/state", _best_effort(2000))
+        self._r30a = Inbox(self, R30AChannel, f"{ns}/r30a", _best_effort(5000), raw=True)
+        self._blocks = Inbox(self, R30ABlock, f"{ns}/r30a/block", _best_effort(2000), raw=True)
+        self._desc = Inbox(self, String, f"{ns}/rig/description", qos.LATCHED)
+        self.pub_state = self.create_publisher(ShadowState, "/shadow/state", qos.SENSOR)
+        self.pub_verdict = self.create_publisher(ShadowVerdict, "/shadow/verdict", qos.LATCHED)
+        self.pub_diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.pub_estimate = self.create_publisher(ShadowEstimate, "/shadow/estimate", qos.LATCHED)
+        self.pub_margins = self.create_publisher(ShadowMargins, "/shadow/margins", qos.RELIABLE)
+        self.estop = self.create_client(Trigger, f"{ns}/tunnel/estop")
+        self.refit: Refit | None = None
+        self._refit_error: str | None = None
+        self.published_fit: Any = None
+        self.next_margins = 0.0
+        self.stopped = False
+        self.surfaces = (0.0, 0.0)
+        self.rig_description: RigDescription | None = None
+        self.create_service(Trigger, "/shadow/reset", self.on_reset)
+        self.core: ShadowCore | None = None
+        self.description: Any = None
+        self.first_wall: float | None = None
+        self.sample_rate: float | None = None
+        # pending R30A samples: stamps (s), rate, angle, code, DDS source time and the wall time
+        # it was taken (s)
+        self._pending: list[tuple[np.ndarray, ...]] = []
+        self._early: list[tuple[str, Any]] = []
+        self.latency: list[float] = []
+        self.bad_blocks = 0
+        self.tunnel_until = -math.inf
+        self._tunnel_came = False
+        self.last_diag = 0.0
+        self._verdict_key: tuple[int, str] | None = None
+        self.get_logger().info(
+            f"shadowing the rig under {self.ns} (twin: "
+            + (options.params_file or "the nominal parameters")
+            + ")"
+        )
+
+    # ------------------------------------------------------------------ taking
+    def poll(self) -> None:
+        """Take what came, feed the core, publish what it gives."""
+        for msg in self._desc.take():
+            if self.description is None:
+                self.description = read_description(msg.data) or False
+                try:
+                    self.rig_description = RigDescription.from_yaml(msg.data)
+                except DescriptionError:
+                    self.rig_description = None
+        tunnel = self._tunnel.take()
+        wing = self._wing.take()
+        self._take_r30a()
+        if self.core is None and not self._start():
+            self._early.extend(("t", m) for m in tunnel)
+            self._early.extend(("w", m) for m in wing)
+            return
+        core = self.core
+        assert core is not None
+        if self._early:
+            early, self._early = self._early, []
+            self._feed([m for k, m in early if k == "t"], [m for k, m in early if k == "w"])
+        self._feed(tunnel, wing)
+        self._tunnel_came = bool(tunnel)
+        self._predict(core)
+        self._estimate_and_margins(core)
+        now = time.monotonic()
+        if now - self.last_diag >= DIAGNOSTICS_PERIOD:
+            self.last_diag = now
+            self.publish_diagnostics()
+
+    def _take_r30a(self) -> None:
+        for data, info in take_all(self._r30a._sub, R30AChannel, True):
+            m = deserialize_message(data, R30AChannel)
+            t = m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+            src = info["source_timestamp"] * 1e-9
+            self._pending.append(
+                (
+                    np.array([t]),
+                    np.array([m.roll_rate]),
+                    np.array([m.angle]),
+                    np.array([m.adc_code], dtype=np.int64),
+                    np.array([src]),
+                    np.array([time.time()]),
+                )
+            )
+            if self.sample_rate is None and m.header.stamp.sec >= 0:
+                self._first_stamps = [*getattr(self, "_first_stamps", []), t]
+                if len(self._first_stamps) >= 3:
+                    d = float(np.median(np.diff(self._first_stamps)))
+                    self.sample_rate = 1.0 / d if d > 0 else None
+        for data, info in take_all(self._blocks._sub, R30ABlock, True):
+            try:
+                b = r30a_block.decode(data)
+            except r30a_block.BlockError:
+                self.bad_blocks += 1
+                continue
+            if len(b) == 0:
+                continue
+            if self.sample_rate is None and b.sample_period > 0:
+                self.sample_rate = 1.0 / b.sample_period
+            a = b.arrays
+            n = len(b)
+            self._pending.append(
+                (
+                    b.stamps_ns() * 1e-9,
+                    np.asarray(a["roll_rate"], dtype=float),
+                    np.asarray(a["angle"], dtype=float),
+                    np.asarray(a["adc_code"], dtype=np.int64),
+                    np.full(n, info["source_timestamp"] * 1e-9),
+                    np.full(n, time.time()),
+                )
+            )
+        if self._pending and self.first_wall is None:
+            self.first_wall = time.monotonic()
+
+    def _start(self) -> bool:
+        """Build the core once the R30A's rate is known and the description came or is late."""
+        if not self._pending or self.sample_rate is None:
+            return False
+        assert self.first_wall is not None
+        if self.description is None and time.monotonic() - self.first_wall < DESCRIPTION_WAIT:
+            return False
+        desc = self.description or None
+        ts = twin_setup(self.options.params_file, desc, self.sample_rate)
+        first = min(float(p[0][0]) for p in self._pending)
+        origin = origin_of(desc, first, 1.0 / ts.twin.r30a.sample_rate)
+        scales = scales_for(ts.twin.r30a, BLOCK, self.options.calibration)
+        self.core = ShadowCore(
+            ts.cfg,
+            ts.twin,
+            origin,
+            scales,
+            rigid_check=self.options.rigid_check,
+            follow_spring=self.options.follow_spring,
+        )
+        self.get_logger().info(
+            f"twin started: origin {origin:.6f} s ({'the rig description' if desc else 'the first sample'}), "
+            f"R30A {ts.twin.r30a.sample_rate:g} Hz, scales from {scales.source}; designed "
+            f"false-alarm rate {self.core.false_alarm_rate:.3g} per hour"
+        )
+        self.publish_verdict(force=True)
+        self.refit = Refit(self.rig_description, self.options.params_file)
+        if self.refit.note:
+            self.get_logger().warning(self.refit.note)
+        return True
+
+    def _feed(self, tunnel: list[Any], wing: list[Any]) -> None:
+        core = self.core
+        assert core is not None
+        if tunnel:
+            st = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in tunnel])
+            core.tunnel(
+                st,
+                np.array([m.airspeed_setpoint for m in tunnel]),
+                np.array([m.airspeed for m in tunnel]),
+            )
+            self.tunnel_until = max(self.tunnel_until, float(st.max()))
+            if self.refit is not None:
+                self.refit.add(
+                    "tunnel",
+                    st,
+                    np.array([m.airspeed_setpoint for m in tunnel]),
+                    np.array([m.airspeed for m in tunnel]),
+                )
+        if wing:
+            sw = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in wing])
+            core.wing(
+                sw,
+                np.array([m.eta_te for m in wing]),
+                np.array([m.eta_le for m in wing]),
+                np.array([m.spring_locked for m in wing]),
+            )
+            self.surfaces = (float(wing[-1].eta_te), float(wing[-1].eta_le))
+            if self.refit is not None:
+                self.refit.add(
+                    "wing",
+                    sw,
+                    np.array([m.eta_te for m in wing]),
+                    np.array([m.eta_le for m in wing]),
+                    np.array([m.spring_locked for m in wing]),
+                )
+
+    def _predict(self, core: ShadowCore) -> None:
+        if not self._pending:
+            return
+        cols = [np.concatenate(c) for c in zip(*self._pending, strict=True)]
+        order = np.argsort(cols[0], kind="stable")
+        t, rate, ang, code, src, taken = (c[order] for c in cols)
+        ready = t <= self.tunnel_until
+        waited = time.time() - float(np.min(taken[~ready])) if not np.all(ready) else 0.0
+        if waited > self.options.hold and not self._tunnel_came:
+            ready[:] = True  # the tunnel is silent: go on with its last known state
+        n = int(np.sum(ready))  # (t ascending: the ready ones come first)
+        if n == 0:
+            return
+        rest = (t[n:], rate[n:], ang[n:], code[n:], src[n:], taken[n:])
+        self._pending = [rest] if n < t.shape[0] else []
+        blocks = core.r30a(t[:n], rate[:n], ang[:n], code[:n])
+        self._publish_blocks(blocks, t[:n], src[:n])
+        if self.refit is not None:
+            self.refit.add("r30a", t[:n], rate[:n], ang[:n])
+
+    # ------------------------------------------------------------------ publishing
+    def _publish_blocks(self, blocks: list[BlockResult], t: np.ndarray, src: np.ndarray) -> None:
+        for b in blocks:
+            m = ShadowState(
+                samples=b.samples,
+                airspeed=b.airspeed,
+                measured_roll_rate=b.measured,
+                predicted_roll_rate=b.predicted,
+                residual=b.residual,
+                normalised_residual=b.z,
+                scale=b.scale,
+                cusum_high=b.cusum_high,
+                cusum_low=b.cusum_low,
+                threshold=b.threshold,
+                predicted_regime=b.regime,
+            )
+            m.header.stamp = to_time(max(b.stamp, 0.0))
+            m.header.frame_id = "r30a"
+            self.pub_state.publish(m)
+            j = int(np.searchsorted(t, b.stamp - 1e-9))
+            if j < src.shape[0]:
+                self.latency.append(time.time() - float(src[j]))
+        if blocks:
+            self.publish_verdict()
+
+    def _estimate_and_margins(self, core: ShadowCore) -> None:
+        refit = self.refit
+        if refit is None:
+            return
+        est = refit.poll()
+        if refit.error and refit.error != self._refit_error:
+            self._refit_error = refit.error
+            self.get_logger().warning(refit.error)
+        if est is not None and est is not self.published_fit:
+            self.published_fit = est
+            m = ShadowEstimate(
+                names=list(est.values),
+                values=[float(v) for v in est.values.values()],
+                ci95_low=[est.interval(k)[0] for k in est.values],
+                ci95_high=[est.interval(k)[1] for k in est.values],
+                points=est.points,
+                events=est.events,
+                fit_seconds=est.fit_seconds,
+            )
+            m.header.stamp = to_time(max(est.stamp, 0.0))
+            self.pub_estimate.publish(m)
+        if core.twin.time < self.next_margins:
+            return
+        self.next_margins = core.twin.time + 1.0
+        g = refit.margins(core.airspeed, *self.surfaces)
+        nan = math.nan
+        mm = ShadowMargins(
+            airspeed=g.airspeed,
+            reversal_speed=nan if g.reversal_speed is None else g.reversal_speed,
+            divergence_speed=nan if g.divergence_speed is None else g.divergence_speed,
+            reversal_margin=nan if g.reversal_margin is None else g.reversal_margin,
+            divergence_margin=nan if g.divergence_margin is None else g.divergence_margin,
+            stop_margin=self.options.stop_margin,
+        )
+        mm.header.stamp = to_time(max(core.origin + core.twin.time, 0.0))
+        self.pub_margins.publish(mm)
+        margin = g.divergence_margin
+        if (
+            self.options.stop_margin > 0.0
+            and margin is not None
+            and margin < self.options.stop_margin
+            and not self.stopped
+        ):
+            self.stopped = True
+            why = (
+                f"divergence margin {margin:.2f} m/s at {g.airspeed:.2f} m/s is below the stop "
+                f"margin {self.options.stop_margin:g} m/s (divergence at {g.divergence_speed:.2f} "
+                "m/s under the current estimate): emergency stop of the tunnel"
+            )
+            self.get_logger().error(why)
+            if self.estop.service_is_ready():
+                self.estop.call_async(Trigger.Request())
+            else:
+                self.get_logger().error(f"{self.estop.srv_name} is not there: the stop is not sent")
+
+    def publish_verdict(self, force: bool = False) -> None:
+        core = self.core
+        if core is None:
+            return
+        v = core.verdict
+        if not force and v.key() == self._verdict_key:
+            return
+        if v.key() != self._verdict_key and v.level > 0:
+            log = self.get_logger().error if v.level == 2 else self.get_logger().warning
+            log(f"shadow {LEVEL_NAMES[v.level]} ({v.cause}): {v.message}")
+        self._verdict_key = v.key()
+        m = ShadowVerdict(
+            level=v.level,
+            cause=v.cause,
+            message=v.message,
+            alarm_time=v.alarm_time,
+            false_alarm_rate_per_hour=core.false_alarm_rate,
+        )
+        m.header.stamp = to_time(max(v.stamp, 0.0))
+        self.pub_verdict.publish(m)
+        self.publish_diagnostics()
+
+    def latency_quantiles(self) -> tuple[float, float, float]:
+        if not self.latency:
+            return math.nan, math.nan, math.nan
+        a = np.asarray(self.latency[-20000:])
+        return tuple(float(np.quantile(a, q)) for q in (0.5, 0.99, 1.0))  # type: ignore[return-value]
+
+    def publish_diagnostics(self) -> None:
+        core = self.core
+        st = DiagnosticStatus(name=f"shadow: {self.ns}", hardware_id="rollwing_shadow")
+        if core is None:
+            st.level, st.message = DiagnosticStatus.WARN, "waiting for the rig's R30A"
+        else:
+            v = core.verdict
+            st.level = bytes([v.level])
+            st.message = v.message if v.level == 0 else f"{v.cause}: {v.message}"
+            p50, p99, pmax = self.latency_quantiles()
+            values = {
+                "cause": v.cause,
+                "alarm_time": f"{v.alarm_time:.3f}",
+                "blocks": str(core.blocks),
+                "samples": str(core.samples),
+                "unpaired": str(core.unpaired),
+                "rejected": str(core.rejected),
+                "late_events": str(core.twin.late_events),
+                "cusum_high": f"{core.cusum.high:.3f}",
+                "cusum_low": f"{core.cusum.low:.3f}",
+                "threshold": f"{core.cusum.h:g}",
+                "false_alarm_rate_per_hour": f"{core.false_alarm_rate:.4g}",
+                "twin_time": f"{core.twin.time:.3f}",
+                "latency_p50_ms": f"{1e3 * p50:.3f}",
+                "latency_p99_ms": f"{1e3 * p99:.3f}",
+                "latency_max_ms": f"{1e3 * pmax:.3f}",
+                "bad_blocks": str(self.bad_blocks),
+            }
+            st.values = [KeyValue(key=k, value=val) for k, val in values.items()]
+        arr = DiagnosticArray(status=[st])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self.pub_diag.publish(arr)
+
+    def summary(self) -> str:
+        """One line: what the shadow saw and said."""
+        core = self.core
+        if core is None:
+            return "no R30A sample came: the shadow never started"
+        p50, p99, _pmax = self.latency_quantiles()
+        v = core.verdict
+        return (
+            f"{core.samples} R30A samples in {core.blocks} blocks ({core.unpaired} unpaired, "
+            f"{core.rejected} rejected, {core.twin.late_events} late tunnel/wing samples); "
+            f"twin time {core.twin.time:.1f} s; latency p50 {1e3 * p50:.2f} ms, p99 "
+            f"{1e3 * p99:.2f} ms; verdict {LEVEL_NAMES[v.level]}"
+            + (f" ({v.cause}) from t = {v.alarm_time:.2f} s" if v.level else "")
+        )
+
+    def destroy_node(self) -> None:
+        self.get_logger().info(self.summary())
+        if self.refit is not None:
+            self.refit.close()
+        super().destroy_node()
+
+    def on_reset(self, _req: Trigger.Request, resp: Trigger.Response) -> Trigger.Response:
+        if self.core is None:
+            resp.success, resp.message = False, "the shadow has not started (no R30A yet)"
+            return resp
+        was = self.core.verdict
+        self.core.reset()
+        self.publish_verdict(force=True)
+        resp.success = True
+        resp.message = f"verdict cleared (was {LEVEL_NAMES[was.level]} {was.cause})".strip()
+        self.get_logger().info(resp.message)
+        return resp
+
+
+def loop(node: ShadowNode, executor: Any) -> None:
+    """Poll the inboxes every POLL s; serve the services between polls."""
+    from rollwing_ros.ros.plumbing.runner import PENDING
+
+    while not PENDING:
+        node.poll()
+        executor.spin_once(timeout_sec=POLL)
+
+
+def live_main(argv: list[str]) -> int:
+    """``rollwing-shadow --live --measured NS [options]``: parse, check, run the node."""
+    import argparse
+    import os
+    import sys
+
+    from rollwing_ros.ros.plumbing.domains import choose_domain
+    from rollwing_ros.ros.plumbing.runner import run_node
+    from rollwing_ros.shadow_live.scales import ScalesError, read_sigma_rate
+    from rollwing_ros.shadow_replay.params import ShadowInputError, read_params_file
+
+    ap = argparse.ArgumentParser(
+        prog="rollwing-shadow --live",
+        description="The twin beside a running rig: subscribes to NS/tunnel/state, NS/wing/state "
+        "and NS/r30a (or NS/r30a/block), publishes /shadow/state, /shadow/verdict, "
+        "/shadow/estimate, /shadow/margins and a 'shadow: NS' status on /diagnostics.",
+    )
+    ap.add_argument("--live", action="store_true", required=True)
+    ap.add_argument("--measured", required=True, metavar="NS", help="the rig's namespace")
+    ap.add_argument("--params-file", default=None, help="the twin's parameters (calibration.yaml)")
+    ap.add_argument(
+        "--calibration",
+        default=None,
+        help="calibration.json for the discrepancy scale (default: beside --params-file)",
+    )
+    ap.add_argument("--hold", type=float, default=0.01, help="wall s an R30A sample waits (0.01)")
+    ap.add_argument("--follow-spring", action="store_true", help="follow spring changes mid-run")
+    ap.add_argument("--no-rigid-check", action="store_true", help="no spring-locked twin beside")
+    ap.add_argument(
+        "--stop-margin",
+        type=float,
+        default=0.0,
+        help="e-stop the rig when the divergence margin falls below this, m/s (0: off)",
+    )
+    ap.add_argument("--domain", type=int, default=None, help="ROS domain (ROS_DOMAIN_ID, else 0)")
+    args, ros = ap.parse_known_args(argv)
+    name = "rollwing-shadow"
+    try:
+        if not (math.isfinite(args.hold) and 0.0 <= args.hold <= 10.0):
+            raise ValueError(f"--hold {args.hold}: expected 0-10 s")
+        if not (math.isfinite(args.stop_margin) and 0.0 <= args.stop_margin <= 100.0):
+            raise ValueError(f"--stop-margin {args.stop_margin}: expected 0-100 m/s")
+        if args.params_file:
+            read_params_file(args.params_file)
+        cal = args.calibration
+        if cal is None and args.params_file:
+            beside = os.path.join(os.path.dirname(args.params_file) or ".", "calibration.json")
+            cal = beside if os.path.exists(beside) else None
+        if cal is not None:
+            read_sigma_rate(cal)
+        domain = choose_domain(args.domain, private=False)
+    except (ValueError, ShadowInputError, ScalesError) as err:
+        print(f"{name}: {err}", file=sys.stderr)
+        return 2
+    os.environ["ROS_DOMAIN_ID"] = str(domain.id)
+    options = ShadowOptions(
+        measured=args.measured,
+        params_file=args.params_file,
+        calibration=cal,
+        hold=args.hold,
+        follow_spring=args.follow_spring,
+        rigid_check=not args.no_rigid_check,
+        stop_margin=args.stop_margin,
+    )
+    print(f"{name}: ROS domain {domain.id} ({domain.source})", file=sys.stderr, flush=True)
+    return run_node(
+        lambda: ShadowNode(options),
+        NODE_NAME,
+        [name, *ros],
+        (ValueError, ShadowInputError, ScalesError),
+        loop=loop,
+    )

@@ -1,0 +1,154 @@
+"""The live shadow over real processes: a recorded run replayed into a namespace
+(``rollwing-replay BAG --namespace rig --rate R``) plays the rig, ``rollwing-shadow --live
+--measured rig`` shadows it with the nominal twin, this side reads /shadow/verdict,
+/shadow/state and /diagnostics.
+
+* The nominal twin's own reference bag at 20 times real time (sim time per wall time): no alarm
+  over the whole run, every R30A sample predicted.
+* The fault bags of bags/faults (scripts/record_fault_bags.sh) at 50 times real time: breakaway
+  friction +30 %, trailing-edge effectiveness 0.8, the spring locked at 150 s, the R30A's code
+  stuck at 250 s: each raises its alarm within 60 s of sim time of the change, naming its cause,
+  and none before it. For the two parameters the rig had from the start the change shows when
+  the nominal twin first rolls (before, both wings rest): that instant is read from the nominal
+  reference bag of the same profile (its /wing/state regime).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+import yaml
+
+from rollwing_ros.bag.columns import read_recording
+
+ROOT = Path(__file__).resolve().parents[2]
+REF = ROOT / "bags" / "reference" / "ref_r0_flexible"
+FAULTS = ROOT / "bags" / "faults"
+
+pytestmark = pytest.mark.ros
+
+
+def sim_and_wall(bag: Path) -> tuple[float, float, float]:
+    """(first stamp s, sim seconds, wall seconds) of a twin bag: its stamps and its log time."""
+    t = read_recording(bag).stream("/tunnel/state").stamp_ns * 1e-9
+    meta = yaml.safe_load(next(bag.glob("metadata.yaml")).read_text())
+    wall = meta["rosbag2_bagfile_information"]["duration"]["nanoseconds"] * 1e-9
+    return float(t[0]), float(t[-1] - t[0]), float(wall)
+
+
+def first_rolling(bag: Path) -> float:
+    """Sim time (s) at which the twin of a bag first rolls (its /wing/state regime)."""
+    w = read_recording(bag).stream("/wing/state")
+    i = int(np.argmax(w["regime"] == 1))
+    return float(w.stamp_ns[i] * 1e-9)
+
+
+def shadow_run(bag: Path, speedup: float, tmp: Path) -> dict[str, Any]:
+    """Replay ``bag`` into /rig at ``speedup`` times real time beside a live shadow; what came."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rollwing_msgs.msg import ShadowState, ShadowVerdict
+
+    from rollwing_ros.ros.plumbing import qos
+    from rollwing_ros.ros.plumbing.graph import Graph, fresh_domain_id
+    from rollwing_ros.ros.plumbing.launch import NodeProcess, NodeSpec
+
+    _, sim, wall = sim_and_wall(bag)
+    rate = speedup * wall / sim
+    domain = fresh_domain_id()
+    shadow = NodeProcess(
+        NodeSpec("rollwing_ros.shadow", arguments=("--live", "--measured", "rig")),
+        domain_id=domain,
+        log_path=str(tmp / "shadow.log"),
+    )
+    with Graph(domain) as g:
+        verdicts = g.collect(ShadowVerdict, "/shadow/verdict", qos.LATCHED)
+        states = g.collect(ShadowState, "/shadow/state", qos.SENSOR)
+        diags = g.collect(DiagnosticArray, "/diagnostics", 10)
+        shadow.start()
+        replay = None
+        try:
+            ok = g.spin_until(lambda: g.node.count_subscribers("/rig/r30a/block") > 0, 30.0)
+            assert ok, shadow.log()
+            replay = NodeProcess(
+                NodeSpec(
+                    "rollwing_ros.replay",
+                    arguments=(str(bag), "--namespace", "rig", "--rate", f"{rate:.6f}"),
+                ),
+                domain_id=domain,
+                log_path=str(tmp / "replay.log"),
+            ).start()
+            done = g.spin_until(lambda: not replay.alive(), sim / speedup + 60.0)
+            assert done, replay.log()
+
+            def finished() -> bool:
+                st = [s for d in diags for s in d.status if s.name == "shadow: /rig"]
+                return (
+                    bool(st)
+                    and float({kv.key: kv.value for kv in st[-1].values}.get("twin_time", 0))
+                    >= sim - 1.0
+                )
+
+            g.spin_until(finished, 20.0)
+            g.spin_for(1.5)  # the last diagnostics
+            shadow.interrupt()
+            g.spin_until(lambda: not shadow.alive(), 10.0)
+        finally:
+            code = shadow.stop(interrupted=True)
+            if replay is not None:
+                replay.stop()
+    status = [s for d in diags for s in d.status if s.name == "shadow: /rig"]
+    values = {kv.key: kv.value for kv in status[-1].values} if status else {}
+    return {
+        "code": code,
+        "verdicts": list(verdicts),
+        "states": list(states),
+        "values": values,
+        "log": shadow.log(),
+    }
+
+
+def test_the_nominal_twins_bag_at_20x_raises_no_alarm(tmp_path: Path) -> None:
+    got = shadow_run(REF, 20.0, tmp_path)
+    assert got["code"] == 0, got["log"]
+    levels = [v.level for v in got["verdicts"]]
+    assert levels and max(levels) == 0, [v.message for v in got["verdicts"]]
+    n = len(read_recording(REF).stream("/r30a"))
+    values = got["values"]
+    assert int(values["samples"]) >= 0.99 * n, values
+    assert int(values["unpaired"]) == 0 and int(values["rejected"]) == 0, values
+    states = got["states"]
+    assert len(states) > 100
+    assert max(abs(s.normalised_residual) for s in states) < 3.0
+    assert max(max(s.cusum_high, s.cusum_low) for s in states) < states[0].threshold
+
+
+@pytest.mark.parametrize(
+    ("name", "cause", "change"),
+    [
+        ("breakaway130", "friction", None),
+        ("te080", "effectiveness", None),
+        ("lock150", "spring_lock", 150.0),
+        ("stuck250", "sensor_stuck", 250.0),
+    ],
+)
+def test_a_fault_bag_at_50x_raises_its_alarm_within_60_s_naming_its_cause(
+    name: str, cause: str, change: float | None, tmp_path: Path
+) -> None:
+    bag = FAULTS / name
+    at = change if change is not None else first_rolling(REF)
+    got = shadow_run(bag, 50.0, tmp_path)
+    assert got["code"] == 0, got["log"]
+    raised = [v for v in got["verdicts"] if v.level > 0]
+    assert raised, (got["values"], got["log"][-3000:])
+    first_alarm = raised[0]
+    assert at - 0.5 <= first_alarm.alarm_time <= at + 60.0, (at, first_alarm.message)
+    final = got["verdicts"][-1]
+    assert final.level == 2 and final.cause == cause, (final.cause, final.message)
+    named = [v for v in raised if v.cause == cause]
+    assert named and named[0].header.stamp.sec <= at + 60.0, [
+        (v.cause, v.header.stamp.sec) for v in raised
+    ]
+    assert final.false_alarm_rate_per_hour > 0.0
