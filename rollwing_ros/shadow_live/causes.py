@@ -5,10 +5,11 @@ The blocks from the CUSUM's onset on (rollwing_ros.shadow_live.cusum) are sorted
 at another speed than the twin's) and *rolling* blocks (both roll, and steadily: both rates
 moved by less than a scale since the block before, so that a wing still accelerating after a
 late breakaway does not count as a rolling point). On the rolling ones three
-explanations are scored by their sum of squared normalised residuals:
+explanations are scored by the median of their squared normalised residuals (the median, so that
+the few blocks where a twin starts or stops a step apart from the rig do not decide):
 
 * the twin as it is (the nominal);
-* the twin's roll rate times one factor k = sum(m p) / sum(p^2): what a change of a control
+* the twin's roll rate times one factor k (the median of m / p): what a change of a control
   surface's effectiveness does (the rolling moment of Eq. 15 is linear in eta_te and eta_le, so a
   factor on the effectiveness scales the roll rate of a rigid wing exactly, of a flexible one
   nearly), or of the stiffness far from reversal;
@@ -19,7 +20,7 @@ The cause is
 * ``spring_lock`` when the rigid twin explains the rolling blocks best and leaves under
   :data:`EXPLAINED` of the nominal's score;
 * ``effectiveness`` when the factor does, with k off 1 by more than :data:`FACTOR_MIN`;
-* ``friction`` when the rolling blocks agree with the twin (mean normalised square below
+* ``friction`` when the rolling blocks agree with the twin (median normalised square below
   :data:`AGREE`) and the departure is in mismatched blocks: the rig starts or stops elsewhere,
   and rolls as the twin does once it rolls (breakaway and sliding friction, Eqs. 24-25);
 * undecided (None) while there are fewer than :data:`ROLLING_MIN` rolling blocks and the
@@ -84,18 +85,18 @@ def classify(blocks: list[Evidence]) -> Cause:
     m = np.array([b.measured for b in roll])
     p = np.array([b.predicted for b in roll])
     s = np.array([b.scale for b in roll])
-    nominal = float(np.sum(((m - p) / s) ** 2))
+    nominal = float(np.median(((m - p) / s) ** 2))
     pp = float(p @ p)
-    k = float(m @ p) / pp if pp > 0.0 else 1.0
-    prop = float(np.sum(((m - k * p) / s) ** 2))
+    k = float(np.median(m / p)) if pp > 0.0 and np.all(p != 0.0) else 1.0
+    prop = float(np.median(((m - k * p) / s) ** 2))
     rigid_ok = all(b.rigid is not None for b in roll)
     rigid = (
-        float(np.sum(((m - np.array([b.rigid for b in roll], dtype=float)) / s) ** 2))
+        float(np.median(((m - np.array([b.rigid for b in roll], dtype=float)) / s) ** 2))
         if rigid_ok
         else np.inf
     )
     n = len(roll)
-    if nominal / n < AGREE:
+    if nominal < AGREE:
         if mism:
             return Cause(
                 "friction",
@@ -107,7 +108,7 @@ def classify(blocks: list[Evidence]) -> Cause:
         return Cause(
             "spring_lock",
             f"the rolling rates follow the rigid wing's (the spring locked) over {n} blocks: "
-            f"{rigid / n:.1f} against {nominal / n:.1f} for the flexible twin (mean square, scales)",
+            f"{rigid:.1f} against {nominal:.1f} for the flexible twin (median square, scales)",
         )
     if prop < EXPLAINED * nominal and abs(k - 1.0) > FACTOR_MIN:
         return Cause(

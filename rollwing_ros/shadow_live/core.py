@@ -30,7 +30,7 @@ does, or at once for a sensor finding.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -95,6 +95,8 @@ class BlockResult:
     cusum_low: float
     threshold: float
     regime: int
+    #: The verdict as this block left it.
+    verdict: Verdict
 
 
 @dataclass
@@ -326,6 +328,7 @@ class ShadowCore:
             self.cusum.low,
             self.cusum.h,
             self.twin.rig.regime,
+            replace(self.verdict),
         )
 
     def _judge(self, stamp: float, now: float) -> None:
@@ -334,7 +337,9 @@ class ShadowCore:
             f = self.sensor.found[0]
             if v.level == OK:
                 v.alarm_time = now
-            v.level, v.cause, v.message, v.stamp = ERROR, f.cause, f.message, stamp
+            if v.key() != (ERROR, f.cause):
+                v.stamp = stamp  # (the instant of the decision, kept while it stands)
+            v.level, v.cause, v.message = ERROR, f.cause, f.message
             return
         if v.level == OK and not self.cusum.alarm:
             return

@@ -13,10 +13,10 @@ and serves ``/shadow/reset`` (std_srvs/Trigger: clear a latched verdict).
 
 The node converts messages to arrays and back; it holds no physics. Messages are taken without
 the executor (rollwing_ros.ros.plumbing.inbox, take_message on raw subscriptions: an R30A block
-is decoded from its bytes) every :data:`POLL` s of wall time. An R30A sample waits until a
-/tunnel/state at or after its stamp has come (so the twin's tunnel is the measured one at that
-instant) or for ``hold`` s of wall time at most while no /tunnel/state comes (a shadow that is
-itself behind takes the states waiting for it first); its latency (the DDS source time of the message
+is decoded from its bytes) every :data:`POLL` s of wall time. An R30A sample is predicted at once when it leads the
+newest /tunnel/state by at most :data:`LEAD` s of sim time; further ahead it waits for the tunnel
+(so that the twin's tunnel is the measured one there, whatever the speed-up), or for ``hold`` s
+of wall time of silence on /tunnel/state; its latency (the DDS source time of the message
 that brought it to the publication of its block) is counted and reported in /diagnostics.
 
 With ``stop_margin`` M > 0 (m/s) the node calls ``NS/tunnel/estop`` once when the divergence
@@ -62,6 +62,11 @@ from rollwing_ros.shadow_live.start import origin_of, read_description, twin_set
 NODE_NAME = "rollwing_shadow"
 #: Wall seconds between polls of the inboxes.
 POLL = 0.002
+#: Sim seconds an R30A sample may lead the newest /tunnel/state and be predicted at once (one
+#: state period at 20 Hz): the twin's own tunnel law carries the airspeed that far, and a
+#: correction that comes later is applied by its offset (shadow_live.twin). Further ahead, a
+#: sample waits for the tunnel (up to ``hold`` wall s of silence on /tunnel/state).
+LEAD = 0.05
 #: Wall seconds between /diagnostics.
 DIAGNOSTICS_PERIOD = 1.0
 #: Wall seconds the node waits for the rig's /rig/description before it starts without one
@@ -74,10 +79,12 @@ class ShadowOptions:
     measured: str
     params_file: str | None = None
     calibration: str | None = None
-    hold: float = 0.01
+    hold: float = 0.1
     follow_spring: bool = False
     rigid_check: bool = True
     stop_margin: float = 0.0
+    #: The rig's R30A rate (Hz), if known: the twin is built before the first sample.
+    r30a_rate: float | None = None
 
 
 def _best_effort(depth: int) -> QoSProfile:
@@ -126,7 +133,7 @@ class ShadowNode(Node):
         self.latency: list[float] = []
         self.bad_blocks = 0
         self.tunnel_until = -math.inf
-        self._tunnel_came = False
+        self._tunnel_wall = time.time()
         self.last_diag = 0.0
         self._verdict_key: tuple[int, str] | None = None
         self.get_logger().info(
@@ -134,6 +141,10 @@ class ShadowNode(Node):
             + (options.params_file or "the nominal parameters")
             + ")"
         )
+        self._built: tuple[Any, Any, float] | None = None  # (setup, core, rate) built ahead
+        if options.r30a_rate is not None:
+            self._built = self._build(None, options.r30a_rate)
+        self.refit = Refit(options.params_file)  # (its process imports while nothing comes)
 
     # ------------------------------------------------------------------ taking
     def poll(self) -> None:
@@ -158,7 +169,8 @@ class ShadowNode(Node):
             early, self._early = self._early, []
             self._feed([m for k, m in early if k == "t"], [m for k, m in early if k == "w"])
         self._feed(tunnel, wing)
-        self._tunnel_came = bool(tunnel)
+        if tunnel:
+            self._tunnel_wall = time.time()
         self._predict(core)
         self._estimate_and_margins(core)
         now = time.monotonic()
@@ -211,33 +223,55 @@ class ShadowNode(Node):
         if self._pending and self.first_wall is None:
             self.first_wall = time.monotonic()
 
+    def _build(self, desc: Any, rate: float | None) -> tuple[Any, ShadowCore, float]:
+        """The twin, its scales and the core for the R30A at ``rate`` Hz (origin set later)."""
+        ts = twin_setup(self.options.params_file, desc, rate)
+        scales = scales_for(ts.twin.r30a, BLOCK, self.options.calibration)
+        core = ShadowCore(
+            ts.cfg,
+            ts.twin,
+            0.0,
+            scales,
+            rigid_check=self.options.rigid_check,
+            follow_spring=self.options.follow_spring,
+        )
+        return ts, core, float(ts.twin.r30a.sample_rate)
+
     def _start(self) -> bool:
-        """Build the core once the R30A's rate is known and the description came or is late."""
+        """Build the core once the R30A's rate is known and the description came or is late
+        (or take the one built ahead, if it was built for that R30A)."""
         if not self._pending or self.sample_rate is None:
             return False
         assert self.first_wall is not None
         if self.description is None and time.monotonic() - self.first_wall < DESCRIPTION_WAIT:
             return False
         desc = self.description or None
-        ts = twin_setup(self.options.params_file, desc, self.sample_rate)
+        ahead = self._built
+        self._built = None
+        wanted = twin_setup(self.options.params_file, desc, self.sample_rate).twin.r30a
+        if ahead is not None and ahead[0].twin.r30a == wanted:
+            ts, core, _ = ahead
+        else:
+            if ahead is not None:
+                self.get_logger().warning(
+                    f"the rig's R30A is not the one the twin was built for ahead "
+                    f"({wanted.sample_rate:g} Hz against --r30a-rate {ahead[2]:g}): built again"
+                )
+            ts, core, _ = self._build(desc, self.sample_rate)
         first = min(float(p[0][0]) for p in self._pending)
         origin = origin_of(desc, first, 1.0 / ts.twin.r30a.sample_rate)
-        scales = scales_for(ts.twin.r30a, BLOCK, self.options.calibration)
-        self.core = ShadowCore(
-            ts.cfg,
-            ts.twin,
-            origin,
-            scales,
-            rigid_check=self.options.rigid_check,
-            follow_spring=self.options.follow_spring,
-        )
+        core.origin = origin
+        scales = core.scales
+        self.core = core
         self.get_logger().info(
             f"twin started: origin {origin:.6f} s ({'the rig description' if desc else 'the first sample'}), "
             f"R30A {ts.twin.r30a.sample_rate:g} Hz, scales from {scales.source}; designed "
             f"false-alarm rate {self.core.false_alarm_rate:.3g} per hour"
         )
         self.publish_verdict(force=True)
-        self.refit = Refit(self.rig_description, self.options.params_file)
+        if self.refit is None:
+            self.refit = Refit(self.options.params_file)
+        self.refit.start(self.rig_description)
         if self.refit.note:
             self.get_logger().warning(self.refit.note)
         return True
@@ -284,9 +318,9 @@ class ShadowNode(Node):
         cols = [np.concatenate(c) for c in zip(*self._pending, strict=True)]
         order = np.argsort(cols[0], kind="stable")
         t, rate, ang, code, src, taken = (c[order] for c in cols)
-        ready = t <= self.tunnel_until
-        waited = time.time() - float(np.min(taken[~ready])) if not np.all(ready) else 0.0
-        if waited > self.options.hold and not self._tunnel_came:
+        ready = t <= self.tunnel_until + LEAD
+        silent = time.time() - self._tunnel_wall
+        if not np.all(ready) and silent > self.options.hold:
             ready[:] = True  # the tunnel is silent: go on with its last known state
         n = int(np.sum(ready))  # (t ascending: the ready ones come first)
         if n == 0:
@@ -320,8 +354,7 @@ class ShadowNode(Node):
             j = int(np.searchsorted(t, b.stamp - 1e-9))
             if j < src.shape[0]:
                 self.latency.append(time.time() - float(src[j]))
-        if blocks:
-            self.publish_verdict()
+            self.publish_verdict(b.verdict)
 
     def _estimate_and_margins(self, core: ShadowCore) -> None:
         refit = self.refit
@@ -378,16 +411,22 @@ class ShadowNode(Node):
             else:
                 self.get_logger().error(f"{self.estop.srv_name} is not there: the stop is not sent")
 
-    def publish_verdict(self, force: bool = False) -> None:
+    def publish_verdict(self, verdict: Any = None, force: bool = False) -> None:
+        """/shadow/verdict when it changed (``verdict``: the one a block closed with, else the
+        core's now)."""
         core = self.core
         if core is None:
             return
-        v = core.verdict
+        v = verdict if verdict is not None else core.verdict
         if not force and v.key() == self._verdict_key:
             return
         if v.key() != self._verdict_key and v.level > 0:
-            log = self.get_logger().error if v.level == 2 else self.get_logger().warning
-            log(f"shadow {LEVEL_NAMES[v.level]} ({v.cause}): {v.message}")
+            # (one call site per severity: rclpy refuses a site whose severity changes)
+            line = f"shadow {LEVEL_NAMES[v.level]} ({v.cause}): {v.message}"
+            if v.level == 2:
+                self.get_logger().error(line)
+            else:
+                self.get_logger().warning(line)
         self._verdict_key = v.key()
         m = ShadowVerdict(
             level=v.level,
@@ -478,8 +517,15 @@ def loop(node: ShadowNode, executor: Any) -> None:
     from rollwing_ros.ros.plumbing.runner import PENDING
 
     while not PENDING:
-        node.poll()
-        executor.spin_once(timeout_sec=POLL)
+        try:
+            node.poll()
+            executor.spin_once(timeout_sec=POLL)
+        except RuntimeError:
+            # a signal that arrives inside take_message comes out of pybind11 as a RuntimeError
+            # ("Unable to convert call argument"): the stop it was, not a failure
+            if PENDING:
+                break
+            raise
 
 
 def live_main(argv: list[str]) -> int:
@@ -507,7 +553,12 @@ def live_main(argv: list[str]) -> int:
         default=None,
         help="calibration.json for the discrepancy scale (default: beside --params-file)",
     )
-    ap.add_argument("--hold", type=float, default=0.01, help="wall s an R30A sample waits (0.01)")
+    ap.add_argument(
+        "--hold",
+        type=float,
+        default=0.1,
+        help="wall s of silence on /tunnel/state after which R30A samples go on without it (0.1)",
+    )
     ap.add_argument("--follow-spring", action="store_true", help="follow spring changes mid-run")
     ap.add_argument("--no-rigid-check", action="store_true", help="no spring-locked twin beside")
     ap.add_argument(
@@ -515,6 +566,13 @@ def live_main(argv: list[str]) -> int:
         type=float,
         default=0.0,
         help="e-stop the rig when the divergence margin falls below this, m/s (0: off)",
+    )
+    ap.add_argument(
+        "--r30a-rate",
+        type=float,
+        default=None,
+        help="the rig's R30A rate, Hz, to build the twin before the first sample (else from the "
+        "rig's description or its stream)",
     )
     ap.add_argument("--domain", type=int, default=None, help="ROS domain (ROS_DOMAIN_ID, else 0)")
     args, ros = ap.parse_known_args(argv)
@@ -524,6 +582,9 @@ def live_main(argv: list[str]) -> int:
             raise ValueError(f"--hold {args.hold}: expected 0-10 s")
         if not (math.isfinite(args.stop_margin) and 0.0 <= args.stop_margin <= 100.0):
             raise ValueError(f"--stop-margin {args.stop_margin}: expected 0-100 m/s")
+        rate = args.r30a_rate
+        if rate is not None and not (math.isfinite(rate) and 1.0 <= rate <= 1e6):
+            raise ValueError(f"--r30a-rate {rate}: expected 1-1e6 Hz")
         if args.params_file:
             read_params_file(args.params_file)
         cal = args.calibration
@@ -545,6 +606,7 @@ def live_main(argv: list[str]) -> int:
         follow_spring=args.follow_spring,
         rigid_check=not args.no_rigid_check,
         stop_margin=args.stop_margin,
+        r30a_rate=args.r30a_rate,
     )
     print(f"{name}: ROS domain {domain.id} ({domain.source})", file=sys.stderr, flush=True)
     return run_node(

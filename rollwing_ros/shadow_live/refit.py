@@ -39,8 +39,15 @@ def online_estimate(description: Any, params_file: str | None) -> tuple[OnlineEs
         return est, f"the rig description is not used for the estimate ({err})"
 
 
-def _serve(conn: Any, description: Any, params_file: str | None) -> None:
-    """The worker process: columns in, estimates out, until told to stop."""
+def _serve(conn: Any, params_file: str | None) -> None:
+    """The worker process: the rig's description, then columns in, estimates out, until told
+    to stop."""
+    try:
+        kind, description = conn.recv()
+    except EOFError:
+        return
+    if kind != "start":
+        return
     est, _ = online_estimate(description, params_file)
     add: dict[str, Any] = {"tunnel": est.add_tunnel, "r30a": est.add_r30a, "wing": est.add_wing}
     last: Estimate | None = None
@@ -82,29 +89,38 @@ def _serve(conn: Any, description: Any, params_file: str | None) -> None:
 class Refit:
     """The estimate, fitted in a worker process (module docstring)."""
 
-    def __init__(self, description: Any, params_file: str | None, top_speed: float | None = None):
+    def __init__(self, params_file: str | None, top_speed: float | None = None):
+        """Start the worker (its imports take a few seconds: before the rig's data comes);
+        :meth:`start` tells it the rig's description."""
         import multiprocessing
 
-        self.estimate, self.note = online_estimate(description, params_file)
-        self.margin_model = MarginModel.of(
-            self.estimate.start, self.estimate.description, top_speed
-        )
+        self.params_file = params_file
+        self.estimate, _ = online_estimate(None, params_file)
+        self.margin_model = MarginModel.of(self.estimate.start, None, top_speed)
         self.latest: Estimate | None = None
         self.error: str | None = None
+        self.note = ""
         self.fits = 0
         ctx = multiprocessing.get_context("spawn")
         self._conn, child = ctx.Pipe()
-        self._proc = ctx.Process(
-            target=_serve, args=(child, self.estimate.description, params_file), daemon=True
-        )
+        self._proc = ctx.Process(target=_serve, args=(child, params_file), daemon=True)
         self._proc.start()
+
+    def start(self, description: Any) -> None:
+        """Fit as calibrate would for a rig with this description (None: the configuration)."""
+        if description is not None:
+            _, self.note = online_estimate(description, self.params_file)
+        self._send(("start", description))
+
+    def _send(self, item: Any) -> None:
+        try:
+            self._conn.send(item)
+        except (BrokenPipeError, OSError):
+            self.error = "the re-fit process is gone"
 
     def add(self, kind: str, *columns: Any) -> None:
         """Columns of ``tunnel``, ``r30a`` or ``wing`` (OnlineEstimate.add_*'s arguments)."""
-        try:
-            self._conn.send((kind, columns))
-        except (BrokenPipeError, OSError):
-            self.error = "the re-fit process is gone"
+        self._send((kind, columns))
 
     def finish(self) -> None:
         """Fit once more with the last plateau taken as ended (the end of a run)."""

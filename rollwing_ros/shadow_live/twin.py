@@ -23,11 +23,14 @@ each measured sample instant and takes its own R30A sample there (the rig sample
 since its reset, the sim node's R30A at ``origin + k / rate``: for a twin bag with its
 /rig/description origin the instants coincide); measured and predicted samples pair by the
 nearest instant within half a period. Events (tunnel and surface samples) are applied at their
-instants when they arrive before the twin gets there, at once when they arrive late.
+instants when they arrive before the twin gets there, at once when they arrive late; a late
+airspeed corrects the twin's by what it was off at the sample's instant (the twin's airspeed
+then, from its recent history), not by putting back the airspeed of an instant past.
 """
 
 from __future__ import annotations
 
+import collections
 import heapq
 import math
 from dataclasses import dataclass, replace
@@ -46,6 +49,11 @@ FloatArray = NDArray[np.floating[Any]]
 #: A target is reached at the first step boundary at or after ``target - TOLERANCE`` (s), as in
 #: rollwing_ros.shadow_replay.run.
 TOLERANCE = 1e-6
+
+#: Advances kept in the airspeed history (for late tunnel samples).
+HISTORY = 2048
+#: Below this (s) an advance is not made: the instant is taken as reached (see _advance_to).
+SLACK = 1e-9
 
 _TUNNEL, _SURFACES, _SPRING = 0, 1, 2
 
@@ -88,6 +96,8 @@ class LiveTwin:
         self.setpoint = 0.0
         self.airspeed = 0.0
         self.late_events = 0
+        #: (twin time, airspeed) after recent advances, for late tunnel samples.
+        self._history: collections.deque[tuple[float, float]] = collections.deque(maxlen=HISTORY)
 
     # ------------------------------------------------------------------ inputs
     def tunnel(self, t: float, setpoint: float, airspeed: float) -> None:
@@ -114,9 +124,19 @@ class LiveTwin:
         return self.rig.time
 
     # ------------------------------------------------------------------ stepping
-    def _apply(self, kind: int, values: tuple[float, ...], late: bool = False) -> None:
-        """Apply an event now; a late tunnel sample sets the setpoint but leaves the airspeed
-        (a measured airspeed of an instant past would put the twin's back)."""
+    def _airspeed_at(self, t: float) -> float | None:
+        """The twin's airspeed at a past instant ``t`` (its history, linear), or None."""
+        h = self._history
+        if not h or t < h[0][0]:
+            return None
+        ts = np.fromiter((x[0] for x in h), float, len(h))
+        us = np.fromiter((x[1] for x in h), float, len(h))
+        return float(np.interp(t, ts, us))
+
+    def _apply(
+        self, kind: int, values: tuple[float, ...], late: bool = False, at: float = 0.0
+    ) -> None:
+        """Apply an event now (module docstring: a late airspeed corrects by its offset)."""
         rig = self.rig
         try:
             if kind == _TUNNEL:
@@ -125,7 +145,11 @@ class LiveTwin:
                 rig.set_airspeed(self.setpoint)
                 if not late:
                     rig.set_measured_airspeed(values[1])
-                    self.airspeed = min(max(values[1], 0.0), top)
+                else:
+                    then = self._airspeed_at(at)
+                    if then is not None:
+                        rig.set_measured_airspeed(rig.state().airspeed + values[1] - then)
+                self.airspeed = min(max(values[1], 0.0), top)
             elif kind == _SURFACES:
                 lim = rig.twin.max_deflection
                 rig.set_surfaces(min(max(values[0], -lim), lim), min(max(values[1], -lim), lim))
@@ -135,20 +159,28 @@ class LiveTwin:
             pass  # clipped above: cannot happen with finite values
 
     def _advance_to(self, target: float) -> None:
-        """Advance to ``target`` (twin time, s), applying the events due on the way."""
+        """Advance to ``target`` (twin time, s), applying the events due on the way.
+
+        An instant within :data:`TOLERANCE` + :data:`SLACK` of the twin's time counts as
+        reached: a smaller advance would not move the rig's clock (float rounding at hundreds
+        of seconds), and the loop would not end."""
         ev = self._events
+        reach = TOLERANCE + SLACK
         while True:
             now = self.rig.time
-            while ev and ev[0][0] <= now + TOLERANCE:
+            while ev and ev[0][0] <= now + reach:
                 t, _, kind, values = heapq.heappop(ev)
                 late = t < now - self.period
                 if late:
                     self.late_events += 1
-                self._apply(kind, values, late)
-            if now >= target - TOLERANCE:
+                self._apply(kind, values, late, t)
+            if now >= target - reach:
                 return
             nxt = min(ev[0][0] if ev else math.inf, target)
-            self.rig.advance(max(nxt - TOLERANCE - now, 0.0))
+            self.rig.advance(max(nxt - TOLERANCE - now, SLACK))
+            if self.rig.time <= now:  # (cannot happen with SLACK; never loop on it)
+                return
+            self._history.append((self.rig.time, self.rig.state().airspeed))
 
     def predict(self, t: FloatArray, measured: FloatArray) -> Predicted:
         """Advance to the last of the measured instants ``t`` (twin time, s, ascending) and pair

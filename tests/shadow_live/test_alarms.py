@@ -146,3 +146,23 @@ def test_the_twins_tunnel_takes_a_measured_airspeed_clipped_and_refuses_nan() ->
     tw.tunnel(0.6, math.nan, 10.0)  # a non-finite sample is no command
     tw.predict(np.array([1.0]), np.array([0.0]))
     assert tw.setpoint == 10.0
+
+
+def test_the_twin_reaches_an_instant_within_float_rounding_of_its_clock() -> None:
+    """A run at 1 kHz with state at 100 Hz puts event and sample instants within 1e-14 s of the
+    twin's time at about a second (an advance that small does not move the rig's clock): each
+    such instant counts as reached, and the run goes through (it looped for ever before)."""
+    import sys
+
+    from rollwing_ros.shadow_replay import plateau_commands, run_twin
+    from rollwing_ros.shadow_replay.params import setup
+
+    sys.path.insert(0, str(ROOT / "scripts" / "bench"))
+    from bench_shadow_live import feed, nominal_core  # type: ignore[import-not-found]
+
+    ts = setup(None, {"r30a.sample_rate": 1000.0})
+    rec = run_twin(ts.cfg, ts.twin, plateau_commands([8.0], 2.0, 0.0873, 0.0), 3.0, 1, 100.0)
+    core = nominal_core(1000.0)
+    blocks = feed(core, rec.streams, 3.0)
+    assert core.twin.time >= 2.9 and len(blocks) >= 11
+    assert core.unpaired == 0 and core.verdict.level == 0

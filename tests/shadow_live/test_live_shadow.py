@@ -46,8 +46,9 @@ def first_rolling(bag: Path) -> float:
     return float(w.stamp_ns[i] * 1e-9)
 
 
-def shadow_run(bag: Path, speedup: float, tmp: Path) -> dict[str, Any]:
-    """Replay ``bag`` into /rig at ``speedup`` times real time beside a live shadow; what came."""
+def shadow_run(bag: Path, speedup: float, tmp: Path, r30a_rate: float = 100.0) -> dict[str, Any]:
+    """Replay ``bag`` into /rig at ``speedup`` times real time beside a live shadow (told the
+    R30A's rate, so that its twin is built before the first sample); what came."""
     from diagnostic_msgs.msg import DiagnosticArray
     from rollwing_msgs.msg import ShadowState, ShadowVerdict
 
@@ -59,7 +60,10 @@ def shadow_run(bag: Path, speedup: float, tmp: Path) -> dict[str, Any]:
     rate = speedup * wall / sim
     domain = fresh_domain_id()
     shadow = NodeProcess(
-        NodeSpec("rollwing_ros.shadow", arguments=("--live", "--measured", "rig")),
+        NodeSpec(
+            "rollwing_ros.shadow",
+            arguments=("--live", "--measured", "rig", "--r30a-rate", f"{r30a_rate:g}"),
+        ),
         domain_id=domain,
         log_path=str(tmp / "shadow.log"),
     )
@@ -152,3 +156,59 @@ def test_a_fault_bag_at_50x_raises_its_alarm_within_60_s_naming_its_cause(
         (v.cause, v.header.stamp.sec) for v in raised
     ]
     assert final.false_alarm_rate_per_hour > 0.0
+
+
+def test_the_shadow_stops_a_live_twin_on_its_divergence_margin(tmp_path: Path) -> None:
+    """A live sim node under /rig plays the rig; the shadow's twin, from a params file with a
+    spring soft enough to diverge below the tunnel's top speed (K = 0.07 N m/rad: about 29 m/s,
+    lambda fixed so U ~ sqrt(K)), has a divergence margin under --stop-margin 35 m/s even at
+    rest: it calls /rig/tunnel/estop, and the rig's interlock latches the stop with the
+    service's reason."""
+    from rollwing_msgs.msg import SafetyStatus, ShadowMargins
+
+    from rollwing_ros.ros.plumbing import qos
+    from rollwing_ros.ros.plumbing.graph import Graph, fresh_domain_id
+    from rollwing_ros.ros.plumbing.launch import NodeProcess, NodeSpec
+
+    params = tmp_path / "soft.yaml"
+    params.write_text(
+        yaml.safe_dump({"rollwing_sim": {"ros__parameters": {"torsional_stiffness": 0.07}}})
+    )
+    domain = fresh_domain_id()
+    sim = NodeProcess(
+        NodeSpec("rollwing_ros.sim_node", namespace="rig", parameters={"r30a.sample_rate": 100.0}),
+        domain_id=domain,
+        log_path=str(tmp_path / "sim.log"),
+    )
+    shadow = NodeProcess(
+        NodeSpec(
+            "rollwing_ros.shadow",
+            arguments=("--live", "--measured", "rig", "--params-file", str(params),
+                       "--stop-margin", "35"),
+        ),
+        domain_id=domain,
+        log_path=str(tmp_path / "shadow.log"),
+    )  # fmt: skip
+    with Graph(domain) as g:
+        status = g.collect(SafetyStatus, "/rig/safety/status", qos.LATCHED)
+        margins = g.collect(ShadowMargins, "/shadow/margins", qos.RELIABLE)
+        sim.start()
+        shadow.start()
+        try:
+            stopped = g.spin_until(
+                lambda: any(s.state == SafetyStatus.STATE_ESTOP for s in status), 40.0
+            )
+            shadow.interrupt()
+            sim.interrupt()
+            g.spin_until(lambda: not (shadow.alive() or sim.alive()), 10.0)
+        finally:
+            codes = [shadow.stop(interrupted=True), sim.stop(interrupted=True)]
+    assert stopped, (shadow.log()[-2000:], sim.log()[-2000:])
+    assert codes == [0, 0], shadow.log()[-2000:]
+    estop = next(s for s in status if s.state == SafetyStatus.STATE_ESTOP)
+    assert "tunnel/estop" in estop.reason
+    assert margins and 20.0 < margins[0].divergence_speed < 35.0, [
+        m.divergence_speed for m in margins
+    ]
+    assert margins[0].divergence_margin < margins[0].stop_margin == 35.0
+    assert "below the stop margin" in shadow.log()
