@@ -249,6 +249,9 @@ class ShadowCore:
             o.da.append(da[lo:hi])
             o.code.append(code[pr.index[lo:hi]])
             o.tcode.append(pr.code[lo:hi])
+            # a block whose last sample is in is closed now, not when the next one comes
+            if pr.time[hi - 1] >= (k + 1) * BLOCK - 0.5 * self.twin.period:
+                out.append(self._close())
         return out
 
     def flush(self) -> list[BlockResult]:

@@ -16,8 +16,10 @@ the executor (rollwing_ros.ros.plumbing.inbox, take_message on raw subscriptions
 is decoded from its bytes) every :data:`POLL` s of wall time. An R30A sample is predicted at once when it leads the
 newest /tunnel/state by at most :data:`LEAD` s of sim time; further ahead it waits for the tunnel
 (so that the twin's tunnel is the measured one there, whatever the speed-up), or for ``hold`` s
-of wall time of silence on /tunnel/state; its latency (the DDS source time of the message
-that brought it to the publication of its block) is counted and reported in /diagnostics.
+of wall time of silence on /tunnel/state. The latency of a block (from the DDS source time of
+the message that brought its last sample to the publication of its residual; a block closes as
+soon as its last sample is in) is counted from the twin's start on (what came before it is the
+start-up's backlog) and reported in /diagnostics.
 
 With ``stop_margin`` M > 0 (m/s) the node calls ``NS/tunnel/estop`` once when the divergence
 margin under the current estimate falls below M: the rig's interlock stops the tunnel before the
@@ -85,6 +87,8 @@ class ShadowOptions:
     stop_margin: float = 0.0
     #: The rig's R30A rate (Hz), if known: the twin is built before the first sample.
     r30a_rate: float | None = None
+    #: A CSV file for every block's latency at exit (wall s since the start, latency s).
+    latency_log: str | None = None
 
 
 def _best_effort(depth: int) -> QoSProfile:
@@ -116,6 +120,10 @@ class ShadowNode(Node):
         self.estop = self.create_client(Trigger, f"{ns}/tunnel/estop")
         self.refit: Refit | None = None
         self._refit_error: str | None = None
+        self._noted = False
+        #: Wall time the twin started; samples taken before it are the start-up's backlog and
+        #: not counted in the latency.
+        self.started_wall = math.inf
         self.published_fit: Any = None
         self.next_margins = 0.0
         self.stopped = False
@@ -131,6 +139,7 @@ class ShadowNode(Node):
         self._pending: list[tuple[np.ndarray, ...]] = []
         self._early: list[tuple[str, Any]] = []
         self.latency: list[float] = []
+        self.latency_at: list[float] = []  # wall s since the twin started, of each latency
         self.bad_blocks = 0
         self.tunnel_until = -math.inf
         self._tunnel_wall = time.time()
@@ -272,8 +281,7 @@ class ShadowNode(Node):
         if self.refit is None:
             self.refit = Refit(self.options.params_file)
         self.refit.start(self.rig_description)
-        if self.refit.note:
-            self.get_logger().warning(self.refit.note)
+        self.started_wall = time.time()
         return True
 
     def _feed(self, tunnel: list[Any], wing: list[Any]) -> None:
@@ -328,12 +336,14 @@ class ShadowNode(Node):
         rest = (t[n:], rate[n:], ang[n:], code[n:], src[n:], taken[n:])
         self._pending = [rest] if n < t.shape[0] else []
         blocks = core.r30a(t[:n], rate[:n], ang[:n], code[:n])
-        self._publish_blocks(blocks, t[:n], src[:n])
+        self._publish_blocks(blocks, t[:n], src[:n], taken[:n])
         if self.refit is not None:
             self.refit.add("r30a", t[:n], rate[:n], ang[:n])
 
     # ------------------------------------------------------------------ publishing
-    def _publish_blocks(self, blocks: list[BlockResult], t: np.ndarray, src: np.ndarray) -> None:
+    def _publish_blocks(
+        self, blocks: list[BlockResult], t: np.ndarray, src: np.ndarray, taken: np.ndarray
+    ) -> None:
         for b in blocks:
             m = ShadowState(
                 samples=b.samples,
@@ -352,8 +362,10 @@ class ShadowNode(Node):
             m.header.frame_id = "r30a"
             self.pub_state.publish(m)
             j = int(np.searchsorted(t, b.stamp - 1e-9))
-            if j < src.shape[0]:
-                self.latency.append(time.time() - float(src[j]))
+            if j < src.shape[0] and taken[j] >= self.started_wall:
+                now = time.time()
+                self.latency.append(now - float(src[j]))
+                self.latency_at.append(now - self.started_wall)
             self.publish_verdict(b.verdict)
 
     def _estimate_and_margins(self, core: ShadowCore) -> None:
@@ -361,6 +373,9 @@ class ShadowNode(Node):
         if refit is None:
             return
         est = refit.poll()
+        if refit.note and not self._noted:
+            self._noted = True
+            self.get_logger().warning(refit.note)
         if refit.error and refit.error != self._refit_error:
             self._refit_error = refit.error
             self.get_logger().warning(refit.error)
@@ -495,6 +510,11 @@ class ShadowNode(Node):
 
     def destroy_node(self) -> None:
         self.get_logger().info(self.summary())
+        if self.options.latency_log:
+            with open(self.options.latency_log, "w") as f:
+                f.write("since_start_s,latency_s\n")
+                for a, b in zip(self.latency_at, self.latency, strict=True):
+                    f.write(f"{a:.6f},{b:.6f}\n")
         if self.refit is not None:
             self.refit.close()
         super().destroy_node()
@@ -574,6 +594,7 @@ def live_main(argv: list[str]) -> int:
         help="the rig's R30A rate, Hz, to build the twin before the first sample (else from the "
         "rig's description or its stream)",
     )
+    ap.add_argument("--latency-log", default=None, help="write each block's latency here (CSV)")
     ap.add_argument("--domain", type=int, default=None, help="ROS domain (ROS_DOMAIN_ID, else 0)")
     args, ros = ap.parse_known_args(argv)
     name = "rollwing-shadow"
@@ -607,6 +628,7 @@ def live_main(argv: list[str]) -> int:
         rigid_check=not args.no_rigid_check,
         stop_margin=args.stop_margin,
         r30a_rate=args.r30a_rate,
+        latency_log=args.latency_log,
     )
     print(f"{name}: ROS domain {domain.id} ({domain.source})", file=sys.stderr, flush=True)
     return run_node(

@@ -15,6 +15,8 @@ start's values before there is one.
 
 from __future__ import annotations
 
+import queue
+import threading
 import time
 from typing import Any
 
@@ -41,14 +43,20 @@ def online_estimate(description: Any, params_file: str | None) -> tuple[OnlineEs
 
 def _serve(conn: Any, params_file: str | None) -> None:
     """The worker process: the rig's description, then columns in, estimates out, until told
-    to stop."""
+    to stop. A Ctrl-C (to the process group) is the node's to handle: it closes the pipe, and
+    the worker ends on that."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     try:
         kind, description = conn.recv()
     except EOFError:
         return
     if kind != "start":
         return
-    est, _ = online_estimate(description, params_file)
+    est, note = online_estimate(description, params_file)
+    if note:
+        conn.send(("note", note))
     add: dict[str, Any] = {"tunnel": est.add_tunnel, "r30a": est.add_r30a, "wing": est.add_wing}
     last: Estimate | None = None
     last_fit = -FIT_PERIOD
@@ -105,18 +113,33 @@ class Refit:
         self._conn, child = ctx.Pipe()
         self._proc = ctx.Process(target=_serve, args=(child, params_file), daemon=True)
         self._proc.start()
+        self._outbox: queue.SimpleQueue[Any] = queue.SimpleQueue()
+        self._thread = threading.Thread(target=self._sender, name="refit-sender", daemon=True)
+        self._thread.start()
+        # the first margins build the stick model's caches (about a second): now, not when the
+        # first residuals are waiting
+        self.margins(0.0, 0.0, 0.0)
 
     def start(self, description: Any) -> None:
-        """Fit as calibrate would for a rig with this description (None: the configuration)."""
-        if description is not None:
-            _, self.note = online_estimate(description, self.params_file)
+        """Fit as calibrate would for a rig with this description (None: the configuration;
+        one calibrate would refuse is left out, and :attr:`note` says so once the worker has)."""
         self._send(("start", description))
 
     def _send(self, item: Any) -> None:
-        try:
-            self._conn.send(item)
-        except (BrokenPipeError, OSError):
-            self.error = "the re-fit process is gone"
+        """Hand ``item`` to the sender thread: a write to the pipe blocks while the worker does
+        not read (its imports at start, a long fit), and the residuals must not wait for it."""
+        self._outbox.put(item)
+
+    def _sender(self) -> None:
+        while True:
+            item = self._outbox.get()
+            try:
+                self._conn.send(item)
+            except (BrokenPipeError, OSError):
+                self.error = "the re-fit process is gone"
+                return
+            if item[0] == "stop":
+                return
 
     def add(self, kind: str, *columns: Any) -> None:
         """Columns of ``tunnel``, ``r30a`` or ``wing`` (OnlineEstimate.add_*'s arguments)."""
@@ -134,6 +157,8 @@ class Refit:
                 if kind == "estimate":
                     self.latest = value
                     self.fits += 1
+                elif kind == "note":
+                    self.note = value
                 else:
                     self.error = value
         except (EOFError, OSError):
@@ -141,7 +166,8 @@ class Refit:
         return self.latest
 
     def close(self, timeout: float = 5.0) -> None:
-        self.add("stop")
+        self._send(("stop", ()))
+        self._thread.join(timeout)
         self._proc.join(timeout)
         if self._proc.is_alive():
             self._proc.terminate()

@@ -22,6 +22,7 @@
    (the sim node under /rig, time_scale 1) for the same latency in real time.
 
 Usage: python scripts/bench/bench_shadow_live.py [--runs N] [--dwell S] [--every K] [--no-live]
+       [--only-live]
 """
 
 from __future__ import annotations
@@ -163,25 +164,29 @@ def section_null(runs: int, dwell: float, every: int) -> None:
 
 def section_detection() -> None:
     from rollwing_ros.bag.columns import read_recording
+    from rollwing_ros.shadow_live.core import BLOCK
 
-    ref = read_recording(ROOT / "bags" / "reference" / "ref_r0_flexible").stream("/wing/state")
-    first_roll = float(ref.stamp_ns[int(np.argmax(ref["regime"] == 1))] * 1e-9)
     print("\n3. Detection on bags/faults (R30A 100 Hz), the core in 0.1 s chunks")
-    print("   bag            change at   alarm at   delay    cause")
-    for name, at in (
-        ("breakaway130", first_roll),
-        ("te080", first_roll),
+    print("   bag            change at   alarm at   delay    cause named at   delay   cause")
+    for name, change in (
+        ("breakaway130", None),
+        ("te080", None),
         ("lock150", 150.0),
         ("stuck250", 250.0),
     ):
         rec = read_recording(ROOT / "bags" / "faults" / name)
         streams = {t: rec.stream(t) for t in ("/tunnel/state", "/r30a", "/wing/state")}
         core = nominal_core(100.0)
-        feed(core, streams, at + 60.0)
+        blocks = feed(core, streams, (change or 0.0) + 300.0)
+        # a parameter the rig had from the start shows when the nominal twin first rolls
+        rolls = next(b for b in blocks if b.regime == 1).time - BLOCK
+        at = change if change is not None else rolls
         v = core.verdict
+        named = next((b.time for b in blocks if b.verdict.cause == v.cause), math.nan)
         print(
             f"   {name:<14} {at:8.2f} s {v.alarm_time:8.2f} s {v.alarm_time - at:6.2f} s   "
-            f"{v.cause} ({'ERROR' if v.level == 2 else v.level})"
+            f"{named:8.2f} s {named - at:7.2f} s   {v.cause} "
+            f"({'ERROR' if v.level == 2 else v.level})"
         )
 
 
@@ -270,10 +275,12 @@ def main() -> int:
     ap.add_argument("--dwell", type=float, default=8.0)
     ap.add_argument("--every", type=int, default=1, help="every k-th speed (a quick run)")
     ap.add_argument("--no-live", action="store_true", help="leave out section 4 (ROS)")
+    ap.add_argument("--only-live", action="store_true", help="section 4 only")
     args = ap.parse_args()
-    section_design()
-    section_null(args.runs, args.dwell, args.every)
-    section_detection()
+    if not args.only_live:
+        section_design()
+        section_null(args.runs, args.dwell, args.every)
+        section_detection()
     if not args.no_live:
         with tempfile.TemporaryDirectory() as tmp:
             section_live(Path(tmp))

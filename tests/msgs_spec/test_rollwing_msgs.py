@@ -284,32 +284,9 @@ def test_constants(name: str) -> None:
     assert {c.name: (str(c.type), c.value) for c in spec.constants} == expected
 
 
-#: Declarations in the .msg sources that still have no comment of their own, by message. Exact:
-#: a new undocumented declaration fails, and so does one documented since (then it leaves this
-#: list). The live shadow's messages document some declarations a group at a time; the rule is
-#: one comment each, as in every other message.
-UNDOCUMENTED = {
-    "ShadowEstimate": [
-        "std_msgs/Header header",
-        "float64[] values",
-        "float64[] ci95_low",
-        "float64[] ci95_high",
-        "uint32 events",
-    ],
-    "ShadowMargins": [
-        "std_msgs/Header header",
-        "float64 divergence_speed",
-        "float64 divergence_margin",
-    ],
-    "ShadowState": [
-        "float64 predicted_roll_rate",
-        "float64 residual",
-        "float64 scale",
-        "float64 cusum_low",
-        "float64 threshold",
-    ],
-    "ShadowVerdict": ["uint8 OK=0", "uint8 WARN=1", "uint8 ERROR=2", "uint8 level"],
-}
+#: Declarations in the .msg sources that have no comment of their own, by message: none. Exact:
+#: a new undocumented declaration fails.
+UNDOCUMENTED: dict[str, list[str]] = {}
 
 
 @pytest.mark.parametrize("name", sorted(EXPECTED_FIELDS))

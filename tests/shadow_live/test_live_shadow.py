@@ -9,8 +9,8 @@
   friction +30 %, trailing-edge effectiveness 0.8, the spring locked at 150 s, the R30A's code
   stuck at 250 s: each raises its alarm within 60 s of sim time of the change, naming its cause,
   and none before it. For the two parameters the rig had from the start the change shows when
-  the nominal twin first rolls (before, both wings rest): that instant is read from the nominal
-  reference bag of the same profile (its /wing/state regime).
+  the shadow's nominal twin, driven by the bag's airspeed, first rolls (before, both wings rest):
+  the start of the first /shadow/state block it ends rolling in.
 """
 
 from __future__ import annotations
@@ -18,11 +18,11 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pytest
 import yaml
 
 from rollwing_ros.bag.columns import read_recording
+from rollwing_ros.shadow_live.core import BLOCK
 
 ROOT = Path(__file__).resolve().parents[2]
 REF = ROOT / "bags" / "reference" / "ref_r0_flexible"
@@ -39,18 +39,11 @@ def sim_and_wall(bag: Path) -> tuple[float, float, float]:
     return float(t[0]), float(t[-1] - t[0]), float(wall)
 
 
-def first_rolling(bag: Path) -> float:
-    """Sim time (s) at which the twin of a bag first rolls (its /wing/state regime)."""
-    w = read_recording(bag).stream("/wing/state")
-    i = int(np.argmax(w["regime"] == 1))
-    return float(w.stamp_ns[i] * 1e-9)
-
-
 def shadow_run(bag: Path, speedup: float, tmp: Path, r30a_rate: float = 100.0) -> dict[str, Any]:
     """Replay ``bag`` into /rig at ``speedup`` times real time beside a live shadow (told the
     R30A's rate, so that its twin is built before the first sample); what came."""
     from diagnostic_msgs.msg import DiagnosticArray
-    from rollwing_msgs.msg import ShadowState, ShadowVerdict
+    from rollwing_msgs.msg import ShadowEstimate, ShadowState, ShadowVerdict
 
     from rollwing_ros.ros.plumbing import qos
     from rollwing_ros.ros.plumbing.graph import Graph, fresh_domain_id
@@ -71,6 +64,7 @@ def shadow_run(bag: Path, speedup: float, tmp: Path, r30a_rate: float = 100.0) -
         verdicts = g.collect(ShadowVerdict, "/shadow/verdict", qos.LATCHED)
         states = g.collect(ShadowState, "/shadow/state", qos.SENSOR)
         diags = g.collect(DiagnosticArray, "/diagnostics", 10)
+        estimates = g.collect(ShadowEstimate, "/shadow/estimate", qos.LATCHED)
         shadow.start()
         replay = None
         try:
@@ -109,6 +103,7 @@ def shadow_run(bag: Path, speedup: float, tmp: Path, r30a_rate: float = 100.0) -
         "code": code,
         "verdicts": list(verdicts),
         "states": list(states),
+        "estimates": list(estimates),
         "values": values,
         "log": shadow.log(),
     }
@@ -127,6 +122,27 @@ def test_the_nominal_twins_bag_at_20x_raises_no_alarm(tmp_path: Path) -> None:
     assert len(states) > 100
     assert max(abs(s.normalised_residual) for s in states) < 3.0
     assert max(max(s.cusum_high, s.cusum_low) for s in states) < states[0].threshold
+    # the end of the run's estimate: offline calibrate's least squares within its interval
+    from rollwing_ros.calibration.crossval import fit_form
+    from rollwing_ros.calibration.measurements import read_run
+    from rollwing_ros.interfaces.rig_description import RigDescription
+    from rollwing_ros.ros.jobs.calibrate_job import (
+        chosen_form,
+        config_name,
+        starting_configuration,
+    )
+
+    text = read_recording(REF).topic("/rig/description")[0][1].data
+    desc = RigDescription.from_yaml(text)
+    begin = starting_configuration(config_name(None, [desc]), None)
+    offline = fit_form(
+        begin.model, [read_run(REF)], begin.start, chosen_form("auto", None, bags=True)
+    )
+    last = got["estimates"][-1]
+    live = dict(zip(last.names, last.values, strict=True))
+    assert set(live) == set(offline.ci95) and last.points > 20
+    for name, value in live.items():
+        assert abs(value - offline.values[name]) <= offline.ci95[name], (name, value)
 
 
 @pytest.mark.parametrize(
@@ -142,8 +158,10 @@ def test_a_fault_bag_at_50x_raises_its_alarm_within_60_s_naming_its_cause(
     name: str, cause: str, change: float | None, tmp_path: Path
 ) -> None:
     bag = FAULTS / name
-    at = change if change is not None else first_rolling(REF)
     got = shadow_run(bag, 50.0, tmp_path)
+    rolls = [s for s in got["states"] if s.predicted_regime == 1]
+    twin_rolls = rolls[0].header.stamp.sec + 1e-9 * rolls[0].header.stamp.nanosec
+    at = change if change is not None else twin_rolls - BLOCK
     assert got["code"] == 0, got["log"]
     raised = [v for v in got["verdicts"] if v.level > 0]
     assert raised, (got["values"], got["log"][-3000:])

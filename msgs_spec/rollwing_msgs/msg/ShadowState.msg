@@ -10,18 +10,23 @@ uint32 samples
 # Measured airspeed at the block's end, m/s (from the rig's /tunnel/state).
 float64 airspeed
 
-# Block means: the rig's R30A roll rate, the twin's, and measured minus predicted.
+# Block mean of the rig's R30A roll rate, rad/s.
 float64 measured_roll_rate
+# Block mean of the twin's (noise-free R30A) roll rate, rad/s.
 float64 predicted_roll_rate
+# Median over the block of measured minus predicted, rad/s.
 float64 residual
 
-# The residual over its scale (noise of a block mean and the calibration's discrepancy).
+# The residual over its scale.
 float64 normalised_residual
+# The scale: the calibration's scatter of a rate and the noise of a block median, rad/s.
 float64 scale
 
-# The two one-sided CUSUM statistics on the normalised residual, and the alarm threshold.
+# The upper one-sided CUSUM statistic on the normalised residual.
 float64 cusum_high
+# The lower one-sided CUSUM statistic.
 float64 cusum_low
+# The decision interval: an alarm when either statistic passes it.
 float64 threshold
 
 # The twin's regime at the block's end (rollwing_msgs/WingState REGIME_*).
