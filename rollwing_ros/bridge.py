@@ -4,7 +4,9 @@
 
 Then, in Foxglove: Open connection -> Foxglove WebSocket -> ws://HOST:PORT, and import the layout
 rollwing_ros/layouts/tunnel.json (roll rate and airspeed against time, the hysteresis loop, twist
-and surfaces, diagnostics, safety and sweep status). One channel per ROS topic (raw CDR, ros2msg
+and surfaces, diagnostics, safety and sweep status; a second tab for the live shadow: measured
+against predicted roll rate, the residual and its CUSUM, the margins, the verdict and the
+estimate). One channel per ROS topic (raw CDR, ros2msg
 schemas), subscribed on ROS only while a client subscribes to it; best-effort QoS (latched topics
 transient local), bounded queues that drop their oldest message: a slow viewer never slows the
 twin. Every ROS service (Service Call panel) and every node's parameters (Parameters panel);

@@ -18,8 +18,9 @@
    ``rollwing-shadow --live --measured rig`` (no alarm over the whole run), then at 50 times with
    its R30A blocks (1 kHz) for the latency: from the DDS source time of the message that brought
    a block's last sample to the publication of its residual, as the node counts it (its
-   /diagnostics), p50 and p99, against the 20 ms target; and the twin itself live in real time
-   (the sim node under /rig, time_scale 1) for the same latency in real time.
+   /diagnostics), p50 and p99, against the 20 ms target, with the spring-locked twin beside
+   (the default) and without it (--no-rigid-check, half the work); and the twin itself live in
+   real time (the sim node under /rig, time_scale 1) for the same latency in real time.
 
 Usage: python scripts/bench/bench_shadow_live.py [--runs N] [--dwell S] [--every K] [--no-live]
        [--only-live]
@@ -190,12 +191,12 @@ def section_detection() -> None:
         )
 
 
-def live(bag: Path, speedup: float, tmp: Path) -> dict[str, Any]:
+def live(bag: Path, speedup: float, tmp: Path, extra: tuple[str, ...] = ()) -> dict[str, Any]:
     """The live test's run (tests/shadow_live/test_live_shadow.py): replay and shadow."""
     sys.path.insert(0, str(ROOT / "tests" / "shadow_live"))
     from test_live_shadow import shadow_run  # type: ignore[import-not-found]
 
-    return shadow_run(bag, speedup, tmp, 1000.0)  # type: ignore[no-any-return]
+    return shadow_run(bag, speedup, tmp, 1000.0, extra)  # type: ignore[no-any-return]
 
 
 def real_time(tmp: Path, seconds: float) -> dict[str, str]:
@@ -250,12 +251,13 @@ def section_live(tmp: Path) -> None:
     subprocess.run(cmd, check=True, capture_output=True, cwd=ROOT)
     bag = bag_dir / "main"
     print(f"   the main job recorded in {time.perf_counter() - t0:.1f} s")
-    for speedup in (20.0, 50.0):
-        got = live(bag, speedup, tmp)
+    for speedup, extra in ((20.0, ()), (50.0, ()), (50.0, ("--no-rigid-check",))):
+        got = live(bag, speedup, tmp, extra)
         v = got["values"]
         levels = [x.level for x in got["verdicts"]]
         print(
-            f"   main job at {speedup:g}x: {v.get('samples')} samples in {v.get('blocks')} blocks, "
+            f"   main job at {speedup:g}x{' ' + ' '.join(extra) if extra else ''}: "
+            f"{v.get('samples')} samples in {v.get('blocks')} blocks, "
             f"alarms {sum(1 for x in levels if x > 0)} (verdict "
             f"{max(levels) if levels else 'none'}), latency p50 {v.get('latency_p50_ms')} ms, "
             f"p99 {v.get('latency_p99_ms')} ms, max {v.get('latency_max_ms')} ms"

@@ -39,7 +39,9 @@ def sim_and_wall(bag: Path) -> tuple[float, float, float]:
     return float(t[0]), float(t[-1] - t[0]), float(wall)
 
 
-def shadow_run(bag: Path, speedup: float, tmp: Path, r30a_rate: float = 100.0) -> dict[str, Any]:
+def shadow_run(
+    bag: Path, speedup: float, tmp: Path, r30a_rate: float = 100.0, extra: tuple[str, ...] = ()
+) -> dict[str, Any]:
     """Replay ``bag`` into /rig at ``speedup`` times real time beside a live shadow (told the
     R30A's rate, so that its twin is built before the first sample); what came."""
     from diagnostic_msgs.msg import DiagnosticArray
@@ -55,7 +57,7 @@ def shadow_run(bag: Path, speedup: float, tmp: Path, r30a_rate: float = 100.0) -
     shadow = NodeProcess(
         NodeSpec(
             "rollwing_ros.shadow",
-            arguments=("--live", "--measured", "rig", "--r30a-rate", f"{r30a_rate:g}"),
+            arguments=("--live", "--measured", "rig", "--r30a-rate", f"{r30a_rate:g}", *extra),
         ),
         domain_id=domain,
         log_path=str(tmp / "shadow.log"),
