@@ -1,7 +1,7 @@
 """Shadow replay of a recorded run: ``python -m rollwing_ros.shadow BAG [--params-file F]
 [--out DIR] [--seed N] [--quiet]``; the live shadow beside a running rig:
 ``python -m rollwing_ros.shadow --live --measured NS [--params-file F] [--stop-margin M]``
-(rollwing_ros.shadow_live.node; ``--live --help`` for its options).
+(rollwing_ros.shadow_live.cli; ``--live --help`` for its options).
 
 The twin (the sim node's rig and interlock, in-process, no ROS) is driven with the bag's own
 tunnel and surface commands at the sim times they were applied, in lock-step with the bag's time;
@@ -38,10 +38,10 @@ class _Parser(argparse.ArgumentParser):
 
 def main(argv: list[str] | None = None) -> int:
     """Run one shadow replay; the exit code (0 follows, 1 departs, 2 bad input). With
-    ``--live``: the live shadow node (rollwing_ros.shadow_live.node)."""
+    ``--live``: the live shadow node (rollwing_ros.shadow_live.cli)."""
     args_in = sys.argv[1:] if argv is None else argv
     if "--live" in args_in:
-        from rollwing_ros.shadow_live.node import live_main
+        from rollwing_ros.shadow_live.cli import live_main
 
         return live_main(list(args_in))
     ap = _Parser(

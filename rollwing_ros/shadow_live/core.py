@@ -293,7 +293,8 @@ class ShadowCore:
         self.sensor.stuck(np.concatenate(o.code), np.concatenate(o.tcode), float(t[-1]))
         if not self._sign_free:
             agrees = abs(z) < JUMP_AGREE
-            self.sensor.jump(float(np.median(np.concatenate(o.da))), agrees, float(t[-1]))
+            drift = resid * (float(t[-1]) - float(t[0]) + self.twin.period)
+            self.sensor.jump(float(np.median(np.concatenate(o.da))), agrees, float(t[-1]), drift)
         diff = float(np.std(np.diff(res))) if res.shape[0] > 2 else math.nan
         at_rest = not twin_rolling and not rig_rolling and self.twin.rig.regime == 0
         expected = diff_noise_at(self.r30a_model, rig_state.roll_angle) if at_rest else 0.0

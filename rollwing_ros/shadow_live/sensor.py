@@ -10,7 +10,8 @@ sensor fault is named as one and not taken for a change of the rig:
   channel without noise (q = 1) is stuck when its code stays put for :data:`STUCK_MOTION` s while
   the twin's code moves by more than one count.
 * **Jump.** The measured angle minus the twin's (wrapped to +-pi) is the sensor's offset. A
-  block median that steps by more than :data:`JUMP_ANGLE` rad from the one before and then
+  block median that steps by more than :data:`JUMP_ANGLE` rad from the one before (beyond what
+  the block's roll-rate residual moves it by) and then
   stays within half of that for :data:`JUMP_BLOCKS` blocks, all with roll rates that agree
   (normalised residual within :data:`JUMP_AGREE`), is a jump in the reading (a roll rate that
   differs makes the offset drift, block after block, and a stop elsewhere moves it).
@@ -104,10 +105,11 @@ class SensorChecks:
                 + f" (a noisy channel repeats a code {100 * self.same_code:.0f} % of the time)",
             )
 
-    def jump(self, angle_residual: float, agrees: bool, stamp: float) -> None:
-        """Take a block's median of measured minus predicted angle (rad, wrapped), and whether
-        its roll rates agree (a stop or a start elsewhere moves the offset too; only a step
-        while the rates agree is the sensor's)."""
+    def jump(self, angle_residual: float, agrees: bool, stamp: float, drift: float = 0.0) -> None:
+        """Take a block's median of measured minus predicted angle (rad, wrapped), whether its
+        roll rates agree (a stop or a start elsewhere moves the offset too; only a step while
+        the rates agree is the sensor's), and ``drift``: how far the block's rate residual
+        moves the offset over the block (rad; a step is what it does not explain)."""
         if not math.isfinite(angle_residual) or not agrees:
             self._offset, self._step, self._jumped = None, None, 0
             return
@@ -127,7 +129,7 @@ class SensorChecks:
                 return
             self._step, self._jumped = None, 0
         step = angle_residual - last
-        if abs(step) > JUMP_ANGLE:
+        if abs(step - drift) > JUMP_ANGLE:
             self._step, self._jumped = (angle_residual, stamp, step), 0
 
     def forget_offset(self) -> None:

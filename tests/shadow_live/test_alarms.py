@@ -166,3 +166,33 @@ def test_the_twin_reaches_an_instant_within_float_rounding_of_its_clock() -> Non
     blocks = feed(core, rec.streams, 3.0)
     assert core.twin.time >= 2.9 and len(blocks) >= 11
     assert core.unpaired == 0 and core.verdict.level == 0
+
+
+@pytest.mark.parametrize(
+    ("fault", "cause"),
+    [
+        ({"faults.r30a_jump_at": 30.0}, "sensor_jump"),
+        ({"faults.r30a_noise_at": 30.0}, "sensor_noise"),
+    ],
+)
+def test_a_jump_or_a_noise_change_of_the_r30a_is_named_within_two_seconds(
+    fault: dict[str, float], cause: str
+) -> None:
+    """The twin's own R30A faults (rollwing_ros.rig.faults: a 0.05 rad step in the reading, both
+    noise levels x 4) at 30 s of a run at rest and rolling: the nominal shadow names them."""
+    import sys
+
+    from rollwing_ros.shadow_replay import plateau_commands, run_twin
+    from rollwing_ros.shadow_replay.params import setup
+
+    sys.path.insert(0, str(ROOT / "scripts" / "bench"))
+    from bench_shadow_live import feed, nominal_core  # type: ignore[import-not-found]
+
+    ts = setup(None, {"r30a.sample_rate": 100.0, **fault})
+    speeds = plateau_commands([6.0, 8.0, 12.0, 14.0], 15.0, 0.0873, 0.0)
+    rec = run_twin(ts.cfg, ts.twin, speeds, 60.0, 1, 20.0)
+    core = nominal_core(100.0)
+    feed(core, rec.streams, 60.0)
+    v = core.verdict
+    assert v.level == 2 and v.cause == cause, v.message
+    assert 30.0 <= v.alarm_time <= 32.0
