@@ -138,6 +138,13 @@ def run_node(
     except RCLError:
         if node.context.ok():
             raise
+    except (RuntimeError, TypeError):
+        # A signal that arrives inside a pybind11 call (take_message, deserialize_message)
+        # comes out of it as RuntimeError or TypeError ("Unable to convert ..."), its
+        # _Signalled as the cause: the stop it was, not a failure (a sweep interrupted there
+        # exited 1, not 130, about once in a CI with a busy core).
+        if not PENDING:
+            raise
     finally:
         _handle_signals(signal.SIG_IGN)  # a second Ctrl-C does not interrupt the clean stop
         executor.shutdown()

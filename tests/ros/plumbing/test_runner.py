@@ -59,3 +59,40 @@ def test_an_interrupt_swallowed_in_a_c_callback_still_stops_the_node_in_one_line
     assert out.returncode == 130, out.stderr
     assert "rollwing_test: interrupted while starting" in out.stderr
     assert "Traceback" not in out.stderr and "Exception ignored" not in out.stderr, out.stderr
+
+
+#: SIGINT inside a pybind11 call of the node's loop: rclpy's deserialize_message turns the
+#: handler's exception into "TypeError: Unable to convert function return value to a Python
+#: type!" (take_message into a RuntimeError), the _Signalled as its cause (the sweep exited 1,
+#: not 130, when its interrupt fell there).
+SIGNAL_IN_PYBIND = """
+import os, signal, sys
+from rollwing_ros.ros.plumbing.runner import PENDING, run_node
+
+def loop(node, executor):
+    os.kill(os.getpid(), signal.SIGINT)  # the handler ran: PENDING holds it
+    assert PENDING
+    raise TypeError("Unable to convert function return value to a Python type!")
+
+def make():
+    from rclpy.node import Node
+    return Node("rollwing_test")
+
+sys.exit(run_node(make, "rollwing_test", ["rollwing_test"], loop=loop))
+"""
+
+NO_SIGNAL = SIGNAL_IN_PYBIND.replace(
+    "os.kill(os.getpid(), signal.SIGINT)  # the handler ran: PENDING holds it\n    assert PENDING\n",
+    "",
+)
+
+
+def test_a_signal_that_comes_out_of_pybind11_as_an_error_is_the_stop_it_was() -> None:
+    out = subprocess.run(
+        [sys.executable, "-c", SIGNAL_IN_PYBIND], capture_output=True, text=True, timeout=60
+    )
+    assert out.returncode == 0 and "Traceback" not in out.stderr, out.stderr
+    real = subprocess.run(
+        [sys.executable, "-c", NO_SIGNAL], capture_output=True, text=True, timeout=60
+    )
+    assert real.returncode != 0 and "TypeError" in real.stderr  # without a signal: an error
