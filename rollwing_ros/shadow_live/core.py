@@ -191,12 +191,6 @@ class ShadowCore:
                     self.twin.spring(float(t[i]), locked)
                     self._spring = locked
 
-    def ready_until(self) -> float:
-        """The last measured tunnel instant known (twin time, s): R30A samples up to it are
-        predicted with the airspeed known at their instants."""
-        ev = self.twin._events
-        return max((e[0] for e in ev), default=self.twin.time)
-
     # ------------------------------------------------------------------ R30A
     def r30a(
         self,

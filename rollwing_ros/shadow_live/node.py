@@ -53,7 +53,7 @@ from std_srvs.srv import Trigger
 
 from rollwing_ros.interfaces import r30a_block
 from rollwing_ros.interfaces.rig_description import DescriptionError, RigDescription
-from rollwing_ros.interfaces.stamps import to_time
+from rollwing_ros.interfaces.stamps import header_seconds, to_time
 from rollwing_ros.ros.plumbing import qos
 from rollwing_ros.ros.plumbing.inbox import Inbox, take_all
 from rollwing_ros.shadow_live.core import BLOCK, LEVEL_NAMES, BlockResult, ShadowCore
@@ -190,7 +190,7 @@ class ShadowNode(Node):
     def _take_r30a(self) -> None:
         for data, info in take_all(self._r30a._sub, R30AChannel, True):
             m = deserialize_message(data, R30AChannel)
-            t = m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec
+            t = header_seconds(m)
             src = info["source_timestamp"] * 1e-9
             self._pending.append(
                 (
@@ -232,9 +232,12 @@ class ShadowNode(Node):
         if self._pending and self.first_wall is None:
             self.first_wall = time.monotonic()
 
-    def _build(self, desc: Any, rate: float | None) -> tuple[Any, ShadowCore, float]:
-        """The twin, its scales and the core for the R30A at ``rate`` Hz (origin set later)."""
-        ts = twin_setup(self.options.params_file, desc, rate)
+    def _build(
+        self, desc: Any, rate: float | None, ts: Any = None
+    ) -> tuple[Any, ShadowCore, float]:
+        """The twin (``ts``, or set up for the R30A at ``rate`` Hz), its scales and the core
+        (origin set later)."""
+        ts = ts or twin_setup(self.options.params_file, desc, rate)
         scales = scales_for(ts.twin.r30a, BLOCK, self.options.calibration)
         core = ShadowCore(
             ts.cfg,
@@ -257,7 +260,8 @@ class ShadowNode(Node):
         desc = self.description or None
         ahead = self._built
         self._built = None
-        wanted = twin_setup(self.options.params_file, desc, self.sample_rate).twin.r30a
+        setup = twin_setup(self.options.params_file, desc, self.sample_rate)
+        wanted = setup.twin.r30a
         if ahead is not None and ahead[0].twin.r30a == wanted:
             ts, core, _ = ahead
         else:
@@ -266,7 +270,7 @@ class ShadowNode(Node):
                     f"the rig's R30A is not the one the twin was built for ahead "
                     f"({wanted.sample_rate:g} Hz against --r30a-rate {ahead[2]:g}): built again"
                 )
-            ts, core, _ = self._build(desc, self.sample_rate)
+            ts, core, _ = self._build(desc, self.sample_rate, setup)
         first = min(float(p[0][0]) for p in self._pending)
         origin = origin_of(desc, first, 1.0 / ts.twin.r30a.sample_rate)
         core.origin = origin
@@ -288,7 +292,7 @@ class ShadowNode(Node):
         core = self.core
         assert core is not None
         if tunnel:
-            st = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in tunnel])
+            st = np.array([header_seconds(m) for m in tunnel])
             core.tunnel(
                 st,
                 np.array([m.airspeed_setpoint for m in tunnel]),
@@ -303,7 +307,7 @@ class ShadowNode(Node):
                     np.array([m.airspeed for m in tunnel]),
                 )
         if wing:
-            sw = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in wing])
+            sw = np.array([header_seconds(m) for m in wing])
             core.wing(
                 sw,
                 np.array([m.eta_te for m in wing]),
@@ -537,12 +541,7 @@ def loop(node: ShadowNode, executor: Any) -> None:
     from rollwing_ros.ros.plumbing.runner import PENDING
 
     while not PENDING:
-        try:
-            node.poll()
-            executor.spin_once(timeout_sec=POLL)
-        except RuntimeError:
-            # a signal that arrives inside take_message comes out of pybind11 as a RuntimeError
-            # ("Unable to convert call argument"): the stop it was, not a failure
-            if PENDING:
-                break
-            raise
+        # a signal inside take_message surfaces as RuntimeError or TypeError: run_node takes it
+        # as the stop it was
+        node.poll()
+        executor.spin_once(timeout_sec=POLL)

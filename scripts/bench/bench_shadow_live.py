@@ -42,35 +42,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests"))
-CHUNK = 0.1
-
-
-def feed(core: Any, streams: dict[str, Any], until: float | None = None) -> list[Any]:
-    """Everything of a run through ``core`` in CHUNK s pieces; the blocks."""
-    tun, r, w = streams["/tunnel/state"], streams["/r30a"], streams["/wing/state"]
-    tt, tr, tw = tun.stamp_ns * 1e-9, r.stamp_ns * 1e-9, w.stamp_ns * 1e-9
-    end = float(tr[-1]) if until is None else until
-    ct = np.searchsorted(tt, np.arange(0.0, end + 2 * CHUNK, CHUNK))
-    cw = np.searchsorted(tw, np.arange(0.0, end + 2 * CHUNK, CHUNK))
-    cr = np.searchsorted(tr, np.arange(0.0, end + 2 * CHUNK, CHUNK))
-    out: list[Any] = []
-    for k in range(len(ct) - 1):
-        a, b = ct[k], ct[k + 1]
-        core.tunnel(tt[a:b], tun["airspeed_setpoint"][a:b], tun["airspeed"][a:b])
-        a, b = cw[k], cw[k + 1]
-        core.wing(tw[a:b], w["eta_te"][a:b], w["eta_le"][a:b], w["spring_locked"][a:b])
-        a, b = cr[k], cr[k + 1]
-        out += core.r30a(tr[a:b], r["roll_rate"][a:b], r["angle"][a:b], r["adc_code"][a:b])
-    return out + core.flush()
-
-
-def nominal_core(rate: float) -> Any:
-    from rollwing_ros.shadow_live.core import BLOCK, ShadowCore
-    from rollwing_ros.shadow_live.scales import scales_for
-    from rollwing_ros.shadow_live.start import twin_setup
-
-    ts = twin_setup(None, None, rate)
-    return ShadowCore(ts.cfg, ts.twin, 0.0, scales_for(ts.twin.r30a, BLOCK))
+CHUNK = 0.1  # s of sim time per chunk (rollwing_ros.shadow_live.offline.CHUNK)
 
 
 def one_null_run(job: tuple[int, float, int]) -> dict[str, Any]:
@@ -86,9 +58,11 @@ def one_null_run(job: tuple[int, float, int]) -> dict[str, Any]:
     commands = plateau_commands(speeds, dwell, prof.eta_te, prof.eta_le)
     until = len(speeds) * dwell + 30.0
     rec = run_twin(ts.cfg, ts.twin, commands, until, seed, 100.0, 0.0)
+    from rollwing_ros.shadow_live.offline import feed_streams, nominal_core
+
     core = nominal_core(1000.0)
     t0 = time.perf_counter()
-    blocks = feed(core, rec.streams)
+    blocks = feed_streams(core, rec.streams)
     wall = time.perf_counter() - t0
     z = np.array([b.z for b in blocks])
     return {
@@ -166,6 +140,7 @@ def section_null(runs: int, dwell: float, every: int) -> None:
 def section_detection() -> None:
     from rollwing_ros.bag.columns import read_recording
     from rollwing_ros.shadow_live.core import BLOCK
+    from rollwing_ros.shadow_live.offline import TOPICS, feed_streams, nominal_core
 
     print("\n3. Detection on bags/faults (R30A 100 Hz), the core in 0.1 s chunks")
     print("   bag            change at   alarm at   delay    cause named at   delay   cause")
@@ -176,9 +151,9 @@ def section_detection() -> None:
         ("stuck250", 250.0),
     ):
         rec = read_recording(ROOT / "bags" / "faults" / name)
-        streams = {t: rec.stream(t) for t in ("/tunnel/state", "/r30a", "/wing/state")}
+        streams = {t: rec.stream(t) for t in TOPICS}
         core = nominal_core(100.0)
-        blocks = feed(core, streams, (change or 0.0) + 300.0)
+        blocks = feed_streams(core, streams, (change or 0.0) + 300.0)
         # a parameter the rig had from the start shows when the nominal twin first rolls
         rolls = next(b for b in blocks if b.regime == 1).time - BLOCK
         at = change if change is not None else rolls

@@ -105,25 +105,16 @@ def test_the_cause_from_the_pattern() -> None:
 @pytest.mark.parametrize(("name", "cause", "at"), [("lock150", "spring_lock", 150.0)])
 def test_the_core_names_the_fault_of_a_bag_at_once(name: str, cause: str, at: float) -> None:
     from rollwing_ros.bag.columns import read_recording
-    from rollwing_ros.shadow_live.core import BLOCK, ShadowCore
-    from rollwing_ros.shadow_live.scales import scales_for
-    from rollwing_ros.shadow_live.start import read_description, twin_setup
+    from rollwing_ros.shadow_live.offline import TOPICS, feed_streams, nominal_core
+    from rollwing_ros.shadow_live.start import read_description
 
     rec = read_recording(ROOT / "bags" / "faults" / name)
-    desc = read_description(rec.topic("/rig/description")[0][1].data)
-    ts = twin_setup(None, desc, None)
-    core = ShadowCore(ts.cfg, ts.twin, 0.0, scales_for(ts.twin.r30a, BLOCK))
-    tun, r, w = rec.stream("/tunnel/state"), rec.stream("/r30a"), rec.stream("/wing/state")
-    tt, tr, tw = tun.stamp_ns * 1e-9, r.stamp_ns * 1e-9, w.stamp_ns * 1e-9
-    for a in np.arange(0.0, at + 30.0, 1.0):
-        s = (tt >= a) & (tt < a + 1)
-        core.tunnel(tt[s], tun["airspeed_setpoint"][s], tun["airspeed"][s])
-        s = (tw >= a) & (tw < a + 1)
-        core.wing(tw[s], w["eta_te"][s], w["eta_le"][s], w["spring_locked"][s])
-        s = (tr >= a) & (tr < a + 1)
-        core.r30a(tr[s], r["roll_rate"][s], r["angle"][s], r["adc_code"][s])
-        if a < at - 1.0:
-            assert core.verdict.level == 0, (a, core.verdict.message)
+    assert read_description(rec.topic("/rig/description")[0][1].data) is not None
+    streams = {t: rec.stream(t) for t in TOPICS}
+    core = nominal_core(100.0)
+    feed_streams(core, streams, at - 1.0, flush=False)
+    assert core.verdict.level == 0, core.verdict.message
+    feed_streams(core, streams, at + 30.0, start=at - 1.0)
     v = core.verdict
     assert v.level == 2 and v.cause == cause, v.message
     assert at <= v.alarm_time <= at + 2.0
@@ -152,18 +143,14 @@ def test_the_twin_reaches_an_instant_within_float_rounding_of_its_clock() -> Non
     """A run at 1 kHz with state at 100 Hz puts event and sample instants within 1e-14 s of the
     twin's time at about a second (an advance that small does not move the rig's clock): each
     such instant counts as reached, and the run goes through (it looped for ever before)."""
-    import sys
-
+    from rollwing_ros.shadow_live.offline import feed_streams, nominal_core
     from rollwing_ros.shadow_replay import plateau_commands, run_twin
     from rollwing_ros.shadow_replay.params import setup
-
-    sys.path.insert(0, str(ROOT / "scripts" / "bench"))
-    from bench_shadow_live import feed, nominal_core  # type: ignore[import-not-found]
 
     ts = setup(None, {"r30a.sample_rate": 1000.0})
     rec = run_twin(ts.cfg, ts.twin, plateau_commands([8.0], 2.0, 0.0873, 0.0), 3.0, 1, 100.0)
     core = nominal_core(1000.0)
-    blocks = feed(core, rec.streams, 3.0)
+    blocks = feed_streams(core, rec.streams, 3.0)
     assert core.twin.time >= 2.9 and len(blocks) >= 11
     assert core.unpaired == 0 and core.verdict.level == 0
 
@@ -180,19 +167,15 @@ def test_a_jump_or_a_noise_change_of_the_r30a_is_named_within_two_seconds(
 ) -> None:
     """The twin's own R30A faults (rollwing_ros.rig.faults: a 0.05 rad step in the reading, both
     noise levels x 4) at 30 s of a run at rest and rolling: the nominal shadow names them."""
-    import sys
-
+    from rollwing_ros.shadow_live.offline import feed_streams, nominal_core
     from rollwing_ros.shadow_replay import plateau_commands, run_twin
     from rollwing_ros.shadow_replay.params import setup
-
-    sys.path.insert(0, str(ROOT / "scripts" / "bench"))
-    from bench_shadow_live import feed, nominal_core  # type: ignore[import-not-found]
 
     ts = setup(None, {"r30a.sample_rate": 100.0, **fault})
     speeds = plateau_commands([6.0, 8.0, 12.0, 14.0], 15.0, 0.0873, 0.0)
     rec = run_twin(ts.cfg, ts.twin, speeds, 60.0, 1, 20.0)
     core = nominal_core(100.0)
-    feed(core, rec.streams, 60.0)
+    feed_streams(core, rec.streams, 60.0)
     v = core.verdict
     assert v.level == 2 and v.cause == cause, v.message
     assert 30.0 <= v.alarm_time <= 32.0
