@@ -1,7 +1,7 @@
 """Prediction of runs a fit has not seen, and cross-validation of model forms by it.
 
 A fold fits a model form (calibration.forms) on some runs and predicts every measured event of
-the others: the model's event of the same kind nearest on the same path (fit.match_event), as
+the others: the model's event of the same kind nearest on the same path (fit.matched_events), as
 the fit compares them. The folds of ``folds``: each run left out in turn (leave-one-run-out) and,
 where the runs include runs without a leading-edge rotation, those alone (the paper's own
 calibration: r = 0), predicting the rest. A fold's score is the RMS of predicted minus measured
@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from rollwing_ros.calibration.fit import FitResult, calibrate, match_event
+from rollwing_ros.calibration.fit import FitResult, calibrate, matched_events
 from rollwing_ros.calibration.forms import ModelForm
 from rollwing_ros.calibration.measurements import Run
 from rollwing_ros.calibration.parameters import PARAMETERS
@@ -59,13 +59,7 @@ class FoldResult:
 
 def event_speeds(model: StickModel, run: Run, theta: dict[str, float]) -> list[float | None]:
     """The model's speed of each measured event of ``run`` (None: the model has no such event)."""
-    _, events = model.scan(theta, run.path)
-    used: set[int] = set()
-    out: list[float | None] = []
-    for e in run.events:
-        m = match_event(events, e.kind, e.position, used)
-        out.append(None if m is None else float(m.airspeed))
-    return out
+    return [None if m is None else float(m.airspeed) for m in matched_events(model, run, theta)]
 
 
 def event_rows(

@@ -83,6 +83,15 @@ def match_event(
     return model_events[best]
 
 
+def matched_events(model: StickModel, run: Run, theta: dict[str, float]) -> list[Event | None]:
+    """The model's event matched to each measured event of ``run`` at ``theta``: of the same
+    kind, nearest along the path, each used once (None: none left). What the fit, the event
+    table (calibration.output) and the prediction (calibration.crossval) compare."""
+    _, events = model.scan(theta, run.path)
+    used: set[int] = set()
+    return [match_event(events, e.kind, e.position, used) for e in run.events]
+
+
 class Objective:
     """The residual vector of a set of runs as a function of the parameter values."""
 
@@ -131,6 +140,19 @@ class Objective:
                 diff[sel] = mirrored
         return diff, signs
 
+    @property
+    def n_rates(self) -> int:
+        """Rolling points over every run."""
+        return sum(a[0].size for a in self._rolling)
+
+    def rate_residuals(self, theta: dict[str, float]) -> list[tuple[FloatArray, FloatArray]]:
+        """Per run, its rolling points' model-minus-measured roll rates, rad/s (not finite where
+        the model diverges), and their stated sds (both empty: no rolling point)."""
+        return [
+            (self._rate_residuals(theta, a)[0], a[6]) if a[0].size else (a[0], a[6])
+            for a in self._rolling
+        ]
+
     def signs(self, theta: dict[str, float]) -> list[dict[int, int]]:
         """Per run, the sign each sign group is given at ``theta`` (+1 as measured)."""
         return [self._rate_residuals(theta, a)[1] if a[0].size else {} for a in self._rolling]
@@ -142,10 +164,7 @@ class Objective:
                 r = self._rate_residuals(theta, arrays)[0] / arrays[6]
                 out.extend(np.where(np.isfinite(r), r, DIVERGED).tolist())
             if run.events:
-                _, events = self.model.scan(theta, run.path)
-                used: set[int] = set()
-                for e in run.events:
-                    m = match_event(events, e.kind, e.position, used)
+                for e, m in zip(run.events, matched_events(self.model, run, theta), strict=True):
                     out.append(MISSING if m is None else (m.airspeed - e.speed) / e.sigma)
         mb, ms = theta[BREAKAWAY], theta[SLIDING]
         out.append(max(0.0, ms - mb) / (0.01 * max(mb, 1e-12)))

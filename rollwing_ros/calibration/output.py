@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from rollwing_ros.calibration.fit import FitResult, Objective, match_event
+from rollwing_ros.calibration.fit import FitResult, Objective, matched_events
 from rollwing_ros.calibration.measurements import Run, branch_name
 from rollwing_ros.calibration.parameters import DEFAULT_FIT, PARAMETERS
 from rollwing_ros.calibration.posterior import Posterior
@@ -33,11 +33,10 @@ def event_table(
     for run in runs:
         if not run.events:
             continue
-        found = {}
-        for name, theta in (("before", before), ("after", after)):
-            _, events = model.scan(theta, run.path)
-            used: set[int] = set()
-            found[name] = [match_event(events, e.kind, e.position, used) for e in run.events]
+        found = {
+            name: matched_events(model, run, th)
+            for name, th in (("before", before), ("after", after))
+        }
         for i, e in enumerate(run.events):
             b, a = found["before"][i], found["after"][i]
             rows.append(

@@ -129,7 +129,7 @@ class LogPosterior:
         self.ties = form.ties
         self.objective = Objective(model, runs)
         self.n_events = sum(len(r.events) for r in runs)
-        self.n_rates = sum(a[0].size for a in self.objective._rolling)
+        self.n_rates = self.objective.n_rates
         self.extra = [
             k
             for k, n in (
@@ -152,11 +152,11 @@ class LogPosterior:
     ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """Event residuals m/s and their reading sds; rate residuals rad/s and their sds."""
         ev, ev_s, rt, rt_s = [], [], [], []
-        for run, arrays in zip(self.runs, self.objective._rolling, strict=True):
-            if arrays[0].size:
-                d = self.objective._rate_residuals(theta, arrays)[0]
-                rt.extend(np.where(np.isfinite(d), d, DIVERGED * arrays[6]).tolist())
-                rt_s.extend(arrays[6].tolist())
+        rates = self.objective.rate_residuals(theta)
+        for run, (d, s) in zip(self.runs, rates, strict=True):
+            if d.size:
+                rt.extend(np.where(np.isfinite(d), d, DIVERGED * s).tolist())
+                rt_s.extend(s.tolist())
             if run.events:
                 for e, p in zip(run.events, event_speeds(self.model, run, theta), strict=True):
                     ev.append(MISSING_SPEED if p is None else p - e.speed)
