@@ -6,6 +6,7 @@ of the held-out runs with 95 % intervals (calibration.prediction, calibration.po
 
 from __future__ import annotations
 
+import math
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -14,11 +15,12 @@ from rollwing_ros.aeroelastic.config import load_config
 from rollwing_ros.calibration import crossval as cv
 from rollwing_ros.calibration import prediction
 from rollwing_ros.calibration.forms import DEFAULT_FORM, FORMS
-from rollwing_ros.calibration.parameters import PARAMETERS
+from rollwing_ros.calibration.parameters import LOAD_FACTOR, PARAMETERS
 from rollwing_ros.calibration.prediction_figure import prediction_figure
 from rollwing_ros.calibration.speeds import PAPER_SPEEDS, read_speeds
 from rollwing_ros.calibration.stick_model import StickModel, starting_point
 from rollwing_ros.rig.twin_config import twin_from_dict
+from rollwing_ros.validation import friction_per_run as fpr
 
 #: MCMC steps per walker in the study (half burn-in).
 STEPS = 400
@@ -59,6 +61,7 @@ def form_row(name: str, reading: str = "band", steps: int = STEPS) -> dict[str, 
         "theory_loo_rms": xv["leave_one_run_out"]["theory_rms"],
         "folds": [{k: v for k, v in x.items() if k != "rows"} for x in xv["folds"]],
         "r0_rows": r0["rows"],
+        "implied_friction": fpr.implied_frictions(model, runs, full.values),
     }
 
 
@@ -130,9 +133,11 @@ def run_study(
     cal = prediction.calibrate_with_posterior(
         model, [r for r in runs if r.name in r0], base, FORMS[DEFAULT_FORM], n_steps
     )
+    own = [fpr.with_own_friction(model, runs, base, FORMS[DEFAULT_FORM], f) for f in cv.folds(runs)]
+    predicted = prediction.prediction_rows(model, cal, runs, r0)
     summary = {
         "fit_runs": r0,
-        "prediction": prediction.prediction_rows(model, cal, runs, r0),
+        "prediction": predicted,
         "curves": prediction.curves(model, cal, runs, r0),
     }
     out.mkdir(parents=True, exist_ok=True)
@@ -147,6 +152,9 @@ def run_study(
         "stop_19_1": {"band": band, "rest": rest},
         "inertial_reading": inertial,
         "default_prediction": summary["prediction"],
+        "own_friction": own,
+        "air_density": model.cfg.air_density,
+        "narrowest_half_width": {str(k): fpr.narrowest_half_width(predicted, k) for k in (1, 2)},
         "default_posterior": {
             "sigma_event_median": float(cal.posterior.sigma_event.mean()),
             "acceptance": cal.posterior.acceptance,
@@ -206,7 +214,7 @@ def markdown(res: dict[str, Any]) -> list[str]:
         )
         held = f"; held {', '.join(r['held_all'])}" if r["held_all"] else ""
         md.append(f"- `{r['form']}`: {vals}{held}.")
-    md += ["", *interpretation(res), ""]
+    md += ["", *interpretation(res), "", *friction_reading(res), ""]
     ir = res["inertial_reading"]
     md += [
         "Where the stop below the start comes from. With one Coulomb moment (sliding = "
@@ -318,3 +326,84 @@ def interpretation(res: dict[str, Any]) -> list[str]:
             ),
         ]
     return out
+
+
+def friction_reading(res: dict[str, Any]) -> list[str]:
+    """The friction each start implies, the prediction with each run's own, and the narrowest
+    intervals (validation.friction_per_run), from the numbers."""
+    rows = [r for r in res["forms"] if r.get("implied_friction")]
+    if not rows:
+        return []
+    runs = list(rows[0]["implied_friction"])
+    md = [
+        "The friction each start implies (validation/friction_per_run.py): at each form's fit on "
+        "every run, the rolling moment at rest at the run's measured start over the breakaway "
+        "moment of the form's friction law at that airspeed, the paper's Eqs. 24-25 run by run; "
+        "a law explaining the three starts gives 1 for each.",
+        "",
+        "| form | " + " | ".join(runs) + " |",
+        "|---|" + "---|" * len(runs),
+    ]
+    for r in rows:
+        md.append(
+            f"| `{r['form']}` | " + " | ".join(_f(r["implied_friction"][n], 3) for n in runs) + " |"
+        )
+    ratios: dict[str, list[float]] = {n: [] for n in runs}
+    for r in rows:
+        f = r["implied_friction"]
+        ref = next((f[n] for n in runs if n.startswith("r0")), None)
+        for n in runs:
+            if ref and f[n] is not None:
+                ratios[n].append(f[n] / ref)
+    spans = [
+        f"{n} {min(v):.2f}-{max(v):.2f}" for n, v in ratios.items() if v and not n.startswith("r0")
+    ]
+    q12 = 0.5 * res.get("air_density", math.nan) * 12.0**2
+    fitted = [r.get("fitted_all", {}) for r in rows]
+    loads = [f[LOAD_FACTOR] * q12 for f in fitted if LOAD_FACTOR in f]
+    own = {o["fold"]: o for o in res.get("own_friction", [])}
+    r0 = own.get(cv.R0_FOLD)
+    md += [
+        "",
+        "Relative to r = 0, the starts ask under every form for a friction moment of "
+        + ", ".join(spans)
+        + " times r = 0's. Every form applies one friction law to all runs"
+        + (
+            f" (the load forms' friction grows with q, but their fits on every run make kappa q "
+            f"at most {max(loads):.2g} at 12 m/s)"
+            if loads
+            else ""
+        )
+        + ', so none meets all three starts: the paper\'s "small variation with r" is, in '
+        "these models, that spread between runs.",
+    ]
+    if r0 is not None:
+        loo = [o for k, o in own.items() if k != cv.R0_FOLD]
+        md[-1] += (
+            f" With each held-out run's friction taken from its own start (the default form "
+            f"`{res['default_form']}`, friction scaled by "
+            + ", ".join(f"{n} {_f(k, 2)}" for n, k in r0["friction_scale"].items())
+            + f"), the r = 0-only RMS over the {r0['events']} other held-out events goes from "
+            f"{r0['rms_common_friction']:.2f} to {r0['rms_own_friction']:.2f} m/s"
+            + (
+                "; leave-one-run-out folds "
+                + ", ".join(
+                    f"{o['fold']} {o['rms_common_friction']:.2f} to {o['rms_own_friction']:.2f}"
+                    for o in loo
+                )
+                if loo
+                else ""
+            )
+            + ": what is left is where the reversal bands lie, not the friction."
+        )
+    nw = res.get("narrowest_half_width", {})
+    if nw.get("1") is not None:
+        md += [
+            "",
+            f"The intervals. About the default form's r = 0-only predictions, intervals all of "
+            f"one width need a half-width of {nw['1']:.2f} m/s to hold all held-out speeds but "
+            f"one, and {_f(nw.get('2'))} m/s to hold all but two: a mean half-width under 1.5 m/s "
+            "with all but one held-out speed inside asks for point predictions closer than "
+            "these, so the intervals are left as wide as the posterior makes them.",
+        ]
+    return md
