@@ -8,4 +8,7 @@ py="$repo/.venv/bin/python"
 "$py" -m ruff check rollwing_ros tests scripts
 "$py" -m ruff format --check rollwing_ros tests scripts
 "$py" -m mypy rollwing_ros
-"$py" -m pytest -q --durations=25 "$@"
+# two workers (pytest-xdist), a test file each at a time: the ROS tests mostly wait on processes
+# and discovery, so the suite takes about 11 minutes instead of 16 here (tests/conftest.py gives
+# each worker its own ROS domains; -n 0 after this script's name runs it in one process)
+"$py" -m pytest -q -n 2 --dist loadfile --durations=25 "$@"

@@ -14,6 +14,7 @@ import subprocess
 import sys
 import tempfile
 import threading
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -38,12 +39,20 @@ def clean_env(venv: Path) -> dict[str, str]:
     return env
 
 
+#: The file under an installation's root that says it has ended: empty, or why it failed.
+STATUS = "status"
+
+
 @dataclass
 class Installation:
-    """The venv under ``root`` once :meth:`wait` returns; ``failure`` says why it is not there."""
+    """The venv under ``root`` once :meth:`wait` returns; ``failure`` says why it is not there.
+
+    ``elsewhere``: another process installs into ``root`` (pytest-xdist's controller, for the
+    worker that runs the install test, tests/conftest.py); :meth:`wait` waits for its STATUS."""
 
     root: Path = field(default_factory=lambda: Path(tempfile.mkdtemp(prefix="rollwing_install_")))
     failure: str = ""
+    elsewhere: bool = False
     _thread: threading.Thread | None = None
 
     @property
@@ -61,6 +70,15 @@ class Installation:
         return self
 
     def wait(self, timeout: float = 1800.0) -> Installation:
+        if self.elsewhere:
+            status = self.root / STATUS
+            end = time.monotonic() + timeout
+            while not status.exists() and time.monotonic() < end:
+                time.sleep(0.5)
+            self.failure = (
+                status.read_text() if status.exists() else f"not installed after {timeout:.0f} s"
+            )
+            return self
         self.start()
         assert self._thread is not None
         self._thread.join(timeout)
@@ -69,10 +87,18 @@ class Installation:
         return self
 
     def remove(self) -> None:
+        if self.elsewhere:
+            return  # the process that installs removes it
         if self._thread is None or not self._thread.is_alive():
             shutil.rmtree(self.root, ignore_errors=True)
 
     def _install(self) -> None:
+        try:
+            self._steps()
+        finally:
+            (self.root / STATUS).write_text(self.failure)
+
+    def _steps(self) -> None:
         src = self.root / "src"
         src.mkdir()
         for name in SOURCES:

@@ -24,3 +24,29 @@ def test_fresh_ids_stay_in_the_range_and_do_not_repeat_before_it_wraps(
 def test_a_malformed_range_is_refused_naming_the_variable(text: str) -> None:
     with pytest.raises(ValueError, match=DOMAINS_VARIABLE):
         domain_range(text)
+
+
+def test_xdist_workers_share_the_range_without_overlap() -> None:
+    from workers import worker_share
+
+    assert worker_share(1, 100, 0, 2) == (1, 50) and worker_share(1, 100, 1, 2) == (51, 100)
+    assert worker_share(150, 160, 1, 2) == (155, 159)  # 11 ids: one left unused
+    with pytest.raises(ValueError, match="cannot be shared"):
+        worker_share(5, 5, 0, 2)
+
+
+def test_this_suite_runs_on_its_workers_share() -> None:
+    """Under pytest-xdist this process's ROLLWING_DOMAINS is its worker's share (conftest.py)."""
+    import os
+
+    from workers import this_worker
+
+    assert this_worker({"PYTEST_XDIST_WORKER": "gw1", "PYTEST_XDIST_WORKER_COUNT": "2"}) == (1, 2)
+    assert this_worker({}) is None
+    worker = this_worker()
+    if worker is None:
+        pytest.skip("not under pytest-xdist")
+    lo, hi = (int(x) for x in os.environ[DOMAINS_VARIABLE].split("-"))
+    from rollwing_ros.ros.plumbing.domains import MAX_DOMAIN
+
+    assert hi - lo + 1 <= (MAX_DOMAIN + 1) // worker[1]
