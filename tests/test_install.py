@@ -61,7 +61,7 @@ def test_the_runtime_needs_only_the_project_dependencies() -> None:
     for need in ("rosbags", "mcap-ros2-support", "mcap", "foxglove-sdk", "numba", "pyyaml"):
         assert need in deps, need
     dev = {d.split(">")[0].split("=")[0] for d in meta["optional-dependencies"]["dev"]}
-    assert dev <= {"pytest", "ruff", "mypy", "types-PyYAML", "websockets"}, dev
+    assert dev <= {"pytest", "pytest-xdist", "ruff", "mypy", "types-PyYAML", "websockets"}, dev
 
 
 def test_every_console_script_answers_help(installed: tuple[Installation, Path]) -> None:
