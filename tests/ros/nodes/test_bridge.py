@@ -369,10 +369,13 @@ settle: {tolerance: 0.02, window: 1.0, dwell: 1.0, max_wait: 20.0, speed_toleran
 def test_experiment_live_serves_the_run_while_it_happens(tmp_path: Path) -> None:
     """``experiment --live PORT``: a viewer connects during the run, sees the twin's R30A samples
     and the sweep's status, and the run still ends complete."""
-    # each point held 60 s of sim time, so that the run lasts while the viewer connects however
-    # fast the twin runs (as fast as possible it sends /r30a/block, in real time /r30a)
+    # each point held 300 s of sim time, so that the run lasts while the viewer connects however
+    # fast the twin runs (as fast as possible it sends /r30a/block, in real time /r30a): held
+    # 60 s, the run ended 4-5 s after the viewer had everything (a busy core), and once, with a
+    # second test worker's load, before it (the bridge closed the viewer's connection at the
+    # run's end mid-wait); held 200 s, 8.6 s after
     (tmp_path / "quick.yaml").write_text(
-        QUICK.replace("dwell: 1.0, max_wait: 20.0", "dwell: 60.0, max_wait: 80.0")
+        QUICK.replace("dwell: 1.0, max_wait: 20.0", "dwell: 300.0, max_wait: 320.0")
     )
     port = free_port()
     cmd = [
