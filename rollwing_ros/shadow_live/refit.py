@@ -114,6 +114,8 @@ class Refit:
         self._proc = ctx.Process(target=_serve, args=(child, params_file), daemon=True)
         self._proc.start()
         self._outbox: queue.SimpleQueue[Any] = queue.SimpleQueue()
+        #: The pipe broke (the worker is gone): what would be sent is dropped, not queued.
+        self._gone = False
         self._thread = threading.Thread(target=self._sender, name="refit-sender", daemon=True)
         self._thread.start()
         # the first margins build the stick model's caches (about a second): now, not when the
@@ -127,8 +129,10 @@ class Refit:
 
     def _send(self, item: Any) -> None:
         """Hand ``item`` to the sender thread: a write to the pipe blocks while the worker does
-        not read (its imports at start, a long fit), and the residuals must not wait for it."""
-        self._outbox.put(item)
+        not read (its imports at start, a long fit), and the residuals must not wait for it;
+        dropped once the worker is gone (nothing would take it)."""
+        if not self._gone:
+            self._outbox.put(item)
 
     def _sender(self) -> None:
         while True:
@@ -137,6 +141,7 @@ class Refit:
                 self._conn.send(item)
             except (BrokenPipeError, OSError):
                 self.error = "the re-fit process is gone"
+                self._gone = True
                 return
             if item[0] == "stop":
                 return
@@ -163,6 +168,7 @@ class Refit:
                     self.error = value
         except (EOFError, OSError):
             self.error = "the re-fit process is gone"
+            self._gone = True
         return self.latest
 
     def close(self, timeout: float = 5.0) -> None:
