@@ -42,7 +42,6 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "tests"))
-CHUNK = 0.1  # s of sim time per chunk (rollwing_ros.shadow_live.offline.CHUNK)
 
 
 def one_null_run(job: tuple[int, float, int]) -> dict[str, Any]:
@@ -140,9 +139,9 @@ def section_null(runs: int, dwell: float, every: int) -> None:
 def section_detection() -> None:
     from rollwing_ros.bag.columns import read_recording
     from rollwing_ros.shadow_live.core import BLOCK
-    from rollwing_ros.shadow_live.offline import TOPICS, feed_streams, nominal_core
+    from rollwing_ros.shadow_live.offline import CHUNK, TOPICS, feed_streams, nominal_core
 
-    print("\n3. Detection on bags/faults (R30A 100 Hz), the core in 0.1 s chunks")
+    print(f"\n3. Detection on bags/faults (R30A 100 Hz), the core in {CHUNK:g} s chunks")
     print("   bag            change at   alarm at   delay    cause named at   delay   cause")
     for name, change in (
         ("breakaway130", None),
