@@ -51,12 +51,9 @@ def test_a_calibration_without_its_discrepancy_is_refused(
 
 
 def test_non_finite_and_backward_samples_are_refused_and_counted() -> None:
-    from rollwing_ros.shadow_live.core import BLOCK, ShadowCore
-    from rollwing_ros.shadow_live.scales import scales_for
-    from rollwing_ros.shadow_live.start import twin_setup
+    from rollwing_ros.shadow_live.offline import nominal_core
 
-    ts = twin_setup(None, None, 100.0)
-    core = ShadowCore(ts.cfg, ts.twin, 0.0, scales_for(ts.twin.r30a, BLOCK))
+    core = nominal_core(100.0)
     core.tunnel(np.array([0.0, 0.1]), np.array([0.0, math.nan]), np.array([0.0, 0.0]))
     core.wing(np.array([0.0]), np.array([math.inf]), np.array([0.0]), np.array([False]))
     assert core.rejected == 2
